@@ -1,0 +1,112 @@
+"""One zip download of a studio session, and its import by upload.
+
+The zip holds, at its root, a session folder as :func:`learner.session.save_session` writes it
+(so the unpacked zip is what ``comply learn`` reads), plus:
+
+- ``spec.json``       the current learned spec (:func:`learner.spec.save_spec`), when there is one;
+- ``recording.rrd``   a Rerun recording of the demonstrations and replays (:mod:`app.recording`).
+
+Imported files are data, never code: only the session's own readers touch them (CSV/NPZ with
+``allow_pickle=False``, JSON). A zip is refused, with one line saying why, when it is not a zip,
+is larger than :data:`MAX_UNPACKED_BYTES` unpacked, has absolute or ``..`` member paths, or does
+not hold a readable session. Nothing in the studio changes until the whole upload has been read.
+"""
+
+from __future__ import annotations
+
+import io
+import tempfile
+import zipfile
+from pathlib import Path, PurePosixPath
+
+from learner.errors import ComplyError, FileFormatError
+
+from . import recording
+
+MAX_UNPACKED_BYTES = 200 * 1024 * 1024
+MAX_MEMBERS = 5000
+SPEC_NAME = "spec.json"
+RRD_NAME = "recording.rrd"
+
+
+def export_zip(scene: str, demos, spec=None, replays=(), meta=None, contacts=None,
+               origin=(0.0, 0.0, 0.0)) -> bytes:
+    """The zip's bytes: session files at the root, ``spec.json`` and ``recording.rrd`` beside."""
+    from learner.session import save_session
+    from learner.spec import save_spec
+
+    with tempfile.TemporaryDirectory(prefix="comply-export-") as tmp:
+        root = Path(tmp) / "session"
+        save_session(root, scene, list(demos), specs=[spec] if spec is not None else None,
+                     meta=dict(meta or {}))
+        if spec is not None:
+            save_spec(spec, root / SPEC_NAME)
+        recording.write_rrd(root / RRD_NAME, list(demos), contacts=contacts, replays=replays,
+                            spec=spec, origin=origin)
+        buf = io.BytesIO()
+        with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+            for path in sorted(root.rglob("*")):
+                if path.is_file():
+                    zf.write(path, path.relative_to(root).as_posix())
+        return buf.getvalue()
+
+
+def _safe_members(zf: zipfile.ZipFile, label: str) -> list[zipfile.ZipInfo]:
+    infos = zf.infolist()
+    if len(infos) > MAX_MEMBERS:
+        raise FileFormatError(f"{label}: too many files in the zip ({len(infos)})")
+    total = 0
+    for info in infos:
+        p = PurePosixPath(info.filename)
+        if p.is_absolute() or ".." in p.parts or info.filename.startswith(("/", "\\")):
+            raise FileFormatError(f"{label}: unsafe path in the zip: {info.filename!r}")
+        total += info.file_size
+        if total > MAX_UNPACKED_BYTES:
+            raise FileFormatError(f"{label}: the zip unpacks to more than "
+                                  f"{MAX_UNPACKED_BYTES // 2**20} MB")
+    return infos
+
+
+def _session_root(folder: Path) -> Path:
+    """The folder of the unpacked zip that holds the session (the root, or its one sub-folder)."""
+    entries = [p for p in folder.iterdir() if not p.name.startswith(("__MACOSX", "."))]
+    if len(entries) == 1 and entries[0].is_dir():
+        return entries[0]
+    return folder
+
+
+def unpack_zip(data: bytes, dest: Path, label: str = "upload") -> Path:
+    """Unpack ``data`` safely into ``dest``; returns the session folder inside it."""
+    if not data:
+        raise FileFormatError(f"{label}: the file is empty")
+    try:
+        zf = zipfile.ZipFile(io.BytesIO(data))
+    except zipfile.BadZipFile:
+        raise FileFormatError(f"{label}: not a zip file (export one from the studio's "
+                              "Sessions tab)") from None
+    with zf:
+        infos = _safe_members(zf, label)
+        try:
+            for info in infos:
+                zf.extract(info, dest)
+        except (zipfile.BadZipFile, OSError, EOFError) as exc:
+            raise FileFormatError(f"{label}: the zip is damaged ({exc})") from None
+    return _session_root(dest)
+
+
+def import_zip(data: bytes, label: str = "upload"):
+    """Read an exported zip into ``(session, spec or None)`` without touching any studio state."""
+    from learner.session import load_session
+    from learner.spec import load_spec
+
+    with tempfile.TemporaryDirectory(prefix="comply-import-") as tmp:
+        root = unpack_zip(data, Path(tmp), label)
+        try:
+            session = load_session(root)
+            spec = load_spec(root / SPEC_NAME) if (root / SPEC_NAME).exists() else None
+        except ComplyError as exc:
+            raise FileFormatError(f"{label}: {exc}") from None
+        except Exception as exc:  # a reader's bug must not take the studio down
+            raise FileFormatError(f"{label}: not a Comply session ({type(exc).__name__})") \
+                from None
+    return session, spec

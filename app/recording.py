@@ -1,0 +1,92 @@
+"""A Rerun ``.rrd`` recording of a studio session: demonstrations, replays and the learned spec.
+
+Entities (world frame, metres, newtons, time line ``sim_time`` in seconds from each record's start):
+
+- ``demos/<name>/trail``       LineStrips3D of the tool tip, static
+- ``demos/<name>/contact``     Points3D of the detected in-contact samples, static
+- ``demos/<name>/force``       Scalars (fx, fy, fz) [N] over ``sim_time``
+- ``demos/<name>/speed``       Scalars |v| [m/s] over ``sim_time``
+- ``replays/<i>/trail``        LineStrips3D, green on success, red on failure, static
+- ``spec/direction``, ``spec/compliant_axes``, ``spec/sigma_f``, ``spec/sigma_c``
+
+Rerun wants quaternions as x, y, z, w; we convert here, from a rotation matrix, and nowhere else.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+from scipy.spatial.transform import Rotation
+
+ORANGE, GREY, GREEN, RED, BLUE = (240, 140, 20), (140, 140, 140), (60, 170, 60), (220, 50, 47), \
+    (38, 110, 220)
+
+
+def _entity(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_\-]", "_", name) or "unnamed"
+
+
+def _log_demo(rec: rr.RecordingStream, demo, contact: np.ndarray | None) -> None:
+    base = f"demos/{_entity(demo.name)}"
+    rec.log(f"{base}/trail", rr.LineStrips3D([demo.x], colors=[GREY]), static=True)
+    if contact is not None and np.any(contact):
+        rec.log(f"{base}/contact", rr.Points3D(demo.x[contact], colors=[ORANGE], radii=0.002),
+                static=True)
+    t = demo.t - demo.t[0]
+    rec.send_columns(f"{base}/force", indexes=[rr.TimeColumn("sim_time", duration=t)],
+                     columns=rr.Scalars.columns(scalars=demo.f))
+    v = np.zeros_like(demo.x)
+    v[1:] = np.diff(demo.x, axis=0) / np.diff(demo.t)[:, None]
+    rec.send_columns(f"{base}/speed", indexes=[rr.TimeColumn("sim_time", duration=t)],
+                     columns=rr.Scalars.columns(scalars=np.linalg.norm(v, axis=1)))
+
+
+def _log_spec(rec: rr.RecordingStream, spec, origin: np.ndarray) -> None:
+    d = np.asarray(spec.direction, dtype=float)
+    rec.log("spec/direction", rr.Arrows3D(origins=[origin], vectors=[0.1 * d], colors=[RED]),
+            static=True)
+    axes = np.asarray(spec.compliant_axes, dtype=float).reshape(-1, 3)
+    if axes.shape[0]:
+        rec.log("spec/compliant_axes",
+                rr.Arrows3D(origins=np.repeat(origin[None], len(axes), 0), vectors=0.06 * axes,
+                            colors=[GREEN]), static=True)
+    for key, W, lam, mean in (("sigma_f", spec.eigenvectors_direction,
+                               spec.eigenvalues_direction, spec.mean_vf),
+                              ("sigma_c", spec.eigenvectors_compliant,
+                               spec.eigenvalues_compliant, spec.mean_vc)):
+        W = np.array(W, dtype=float)
+        if np.linalg.det(W) < 0:
+            W[:, 2] *= -1
+        xyzw = Rotation.from_matrix(W).as_quat()
+        half = np.sqrt(np.maximum(np.asarray(lam, dtype=float), 0.0)) + 1e-6
+        rec.log(f"spec/{key}", rr.Ellipsoids3D(centers=[np.asarray(mean, dtype=float)],
+                                               half_sizes=[half],
+                                               quaternions=[rr.Quaternion(xyzw=xyzw)]),
+                static=True)
+
+
+def write_rrd(path: str | Path, demos, contacts=None, replays=(), spec=None,
+              origin=(0.0, 0.0, 0.0)) -> Path:
+    """Write the recording to ``path``.
+
+    ``contacts``: per-demo (N,) bool masks or None; ``replays``: iterable of (x (M, 3), success).
+    """
+    path = Path(path)
+    rec = rr.RecordingStream("comply")
+    rec.save(str(path))
+    contacts = list(contacts) if contacts is not None else [None] * len(demos)
+    for demo, contact in zip(demos, contacts):
+        _log_demo(rec, demo, contact)
+    for i, (x, ok) in enumerate(replays):
+        x = np.asarray(x, dtype=float)
+        if x.shape[0] >= 2:
+            rec.log(f"replays/{i:03d}/trail", rr.LineStrips3D([x], colors=[GREEN if ok else RED]),
+                    static=True)
+    if spec is not None:
+        _log_spec(rec, spec, np.asarray(origin, dtype=float))
+    rec.flush()
+    rec.disconnect()
+    return path
