@@ -1,0 +1,55 @@
+"""The ``comply`` command: parses arguments and calls into the packages (no maths here).
+
+Every sub-command lives in its own module of :mod:`app.commands` with ``register(subparsers)``
+(which sets ``func=run``) and ``run(args) -> int``. A user's mistake raises
+:class:`learner.errors.ComplyError`; it is printed as one line on stderr and the exit code is 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from learner.errors import ComplyError
+
+#: Sub-command modules in :mod:`app.commands`, in the order ``comply --help`` lists them.
+COMMANDS = ("learn", "calibrate")
+
+#: What ``comply`` with no arguments runs (when registered).
+DEFAULT_COMMAND = "serve"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from learner import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="comply",
+        description="Teach compliant motions by demonstration (Suomalainen & Kyrki, IROS 2016).")
+    parser.add_argument("--version", action="version", version=f"comply {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        importlib.import_module(f"app.commands.{name}").register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    if not argv and DEFAULT_COMMAND in COMMANDS:
+        argv = [DEFAULT_COMMAND]
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except ComplyError as exc:
+        print(f"comply: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""One module per ``comply`` sub-command; each has ``register(subparsers)`` and ``run(args)``."""

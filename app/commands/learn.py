@@ -1,0 +1,75 @@
+"""``comply learn PATH...``: learn a compliant motion spec from recorded demonstrations."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+from app.inputs import load_demonstrations
+from learner import learn
+from learner.combine import DEFAULT_ESTIMATOR, ESTIMATORS
+from learner.spec import DEFAULT_THETA_THRESHOLD, LearnedSpec, save_spec
+from learner.stiffness import DEFAULT_K
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("learn", help="learn a spec from demonstrations (CSV, NPZ, session, zip)",
+                       description=__doc__)
+    p.add_argument("paths", nargs="+", metavar="PATH",
+                   help=".csv or .npz demonstrations, session folders, or exported .zip files")
+    p.add_argument("--json", action="store_true", help="print the spec as JSON on stdout")
+    p.add_argument("--out", metavar="FILE", help="write the spec JSON to FILE")
+    p.add_argument("--estimator", choices=ESTIMATORS, default=DEFAULT_ESTIMATOR,
+                   help=f"direction estimator (default {DEFAULT_ESTIMATOR})")
+    p.add_argument("--theta-threshold", type=float, default=DEFAULT_THETA_THRESHOLD, metavar="T",
+                   help=f"θ above T means one compliant axis (default {DEFAULT_THETA_THRESHOLD})")
+    p.add_argument("--k", type=float, default=DEFAULT_K, help=f"stiffness [N/m] (default {DEFAULT_K:g})")
+    p.add_argument("--v-des", type=float, default=None, metavar="V",
+                   help="desired speed [m/s] (default: the demonstrations' mean speed)")
+    p.add_argument("--force-threshold", type=float, default=None, metavar="F",
+                   help="contact starts above F newtons (default 2; ends below F/2); "
+                        "used when a file has no contact column")
+    p.set_defaults(func=run)
+
+
+def _vec(v: np.ndarray) -> str:
+    return "[" + " ".join(f"{x:+.3f}" for x in v) + "]"
+
+
+def summary(spec: LearnedSpec) -> str:
+    """A readable summary of a learned spec."""
+    down = float(np.degrees(np.arccos(np.clip(-spec.direction[2], -1, 1))))
+    theta = "inf" if not np.isfinite(spec.theta) else f"{spec.theta:.2f}"
+    decision = {0: "no compliant motion: stiff in every direction",
+                1: "1 compliant axis", 2: "2 compliant axes"}[spec.n_compliant_axes]
+    lines = [
+        f"learned from {spec.n_demonstrations} demonstration"
+        f"{'s' if spec.n_demonstrations != 1 else ''} ({spec.estimator} estimator)",
+        f"  direction d       {_vec(spec.direction)}  ({down:.1f} deg from straight down)",
+        f"  speed v_des       {spec.speed:.4f} m/s ({spec.speed_source})",
+        f"  theta             {theta}  (threshold {spec.theta_threshold:g}) -> {decision}",
+    ]
+    for i, axis in enumerate(spec.compliant_axes):
+        lines.append(f"  compliant axis {i + 1}  {_vec(axis)}")
+    lines.append("  eigenvalues Sc    " + " ".join(f"{v:.3g}" for v in spec.eigenvalues_compliant)
+                 + "  (m/s)^2")
+    lines.append(f"  stiffness K [N/m] (k = {spec.k:g})")
+    lines.extend("    " + " ".join(f"{v:8.1f}" for v in row) for row in spec.stiffness)
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    demos = load_demonstrations(args.paths)
+    spec = learn(demos, estimator=args.estimator, theta_threshold=args.theta_threshold, k=args.k,
+                 v_des=args.v_des, force_threshold=args.force_threshold)
+    if args.out:
+        save_spec(spec, args.out)
+    if args.json:
+        sys.stdout.write(spec.to_json() + "\n")
+    else:
+        print(summary(spec))
+        if args.out:
+            print(f"spec written to {args.out}")
+    return 0

@@ -1,0 +1,31 @@
+"""Errors a user can act on.
+
+Every error Comply raises for a user's mistake derives from :class:`ComplyError`; its message is one
+line that names the file, field or row and what was expected. The command line prints that line and
+exits with code 2; the studio shows it as a notification.
+"""
+
+
+class ComplyError(ValueError):
+    """Base class of every user-facing error (bad file, bad value, nothing to learn from)."""
+
+
+class DemonstrationError(ComplyError):
+    """A demonstration's arrays are malformed (shape, non-finite value, time not increasing).
+
+    ``field`` names the offending array and ``index`` the first offending sample (0-based) when
+    there is one, so a file reader can turn it into a row number.
+    """
+
+    def __init__(self, message: str, field: str | None = None, index: int | None = None):
+        super().__init__(message)
+        self.field = field
+        self.index = index
+
+
+class FileFormatError(ComplyError):
+    """A file cannot be read as what it claims to be (CSV, NPZ, session, spec)."""
+
+
+class LearningError(ComplyError):
+    """The demonstrations cannot be learned from (for example: no in-contact phase)."""

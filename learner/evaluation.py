@@ -1,0 +1,65 @@
+"""Batching demonstrations for evaluation and the direction error (the paper's Sec. IV).
+
+The paper splits 30 demonstrations into batches of 4 and, on the valley, puts two demonstrations
+from each side in each batch. :func:`make_batches` does that: with ``groups`` (a label per item,
+for example the side) it deals the items round-robin over the groups before cutting batches, so
+each batch draws evenly from every group. An incomplete last batch is dropped (``drop_last``).
+"""
+
+from __future__ import annotations
+
+from typing import Hashable, Sequence, TypeVar
+
+import numpy as np
+
+T = TypeVar("T")
+
+
+def make_batches(items: Sequence[T], batch_size: int, groups: Sequence[Hashable] | None = None,
+                 drop_last: bool = True) -> list[list[T]]:
+    """Split ``items`` into consecutive batches of ``batch_size``, balanced over ``groups``."""
+    if batch_size < 1:
+        raise ValueError(f"batch_size: expected at least 1, got {batch_size}")
+    items = list(items)
+    if groups is not None:
+        if len(groups) != len(items):
+            raise ValueError("groups: expected one label per item")
+        buckets: dict[Hashable, list[T]] = {}
+        for item, g in zip(items, groups):
+            buckets.setdefault(g, []).append(item)
+        order: list[T] = []
+        queues = list(buckets.values())
+        while any(queues):
+            for q in queues:
+                if q:
+                    order.append(q.pop(0))
+        items = order
+    batches = [items[i:i + batch_size] for i in range(0, len(items), batch_size)]
+    if drop_last and batches and len(batches[-1]) < batch_size:
+        batches.pop()
+    return batches
+
+
+def angle_deg(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle between two vectors [deg], in [0, 180]."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    c = float(a @ b) / (np.linalg.norm(a) * np.linalg.norm(b))
+    return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
+
+
+def direction_error_deg(direction: np.ndarray, reference: np.ndarray) -> float:
+    """The paper's Table I error: the angle between learned d and the reference direction [deg]."""
+    return angle_deg(direction, reference)
+
+
+def axis_error_deg(a: np.ndarray, b: np.ndarray) -> float:
+    """Angle between two axes (no sign) [deg], in [0, 90]."""
+    e = angle_deg(a, b)
+    return min(e, 180.0 - e)
+
+
+def plane_error_deg(axes: np.ndarray, normal: np.ndarray) -> float:
+    """How far a plane spanned by two axes (2, 3) is from the plane with ``normal`` [deg]."""
+    n = np.cross(axes[0], axes[1])
+    return axis_error_deg(n, normal)

@@ -1,0 +1,235 @@
+"""The learned motion: :class:`LearnedSpec`, :func:`learn`, and its JSON file.
+
+:func:`learn` runs the whole method: Eq. 1-3 per demonstration (:mod:`learner.single`), Eq. 4-7
+over the batch (:mod:`learner.combine`), Eq. 9-11 for the stiffness (:mod:`learner.stiffness`) and
+the desired speed of Eq. 12, v_des = 1/N Σ |v̄_i| unless given.
+
+The JSON file (``comply learn --json``) holds every field of the dataclass; vectors are lists,
+matrices lists of rows, ``theta`` is ``null`` when it is infinite (λ_c,2 = 0) or undefined.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import __version__
+from .combine import (DEFAULT_ESTIMATOR, ESTIMATORS, count_compliant_axes, direction,
+                      has_compliant_motion, pca, theta)
+from .demonstration import Demonstration
+from .errors import ComplyError, FileFormatError, LearningError
+from .segmentation import SegmentationConfig
+from .single import DemoFeatures, demo_features
+from .stiffness import DEFAULT_K, right_handed, stiffness_matrix
+
+SPEC_FORMAT = "comply-spec"
+SPEC_FORMAT_VERSION = 1
+DEFAULT_THETA_THRESHOLD = 8.4  # the paper's Fig. 5
+DEFAULT_MIN_COMPLIANCE_RATIO = 0.1
+
+
+@dataclass(frozen=True)
+class LearnedSpec:
+    """A learned compliant motion, everything in the world frame.
+
+    direction (3,) unit d (Eq. 6); speed v_des [m/s] (Eq. 12); compliant_axes (n, 3) unit rows;
+    rotation R (3, 3) columns = eigenvectors of Σ_c, right-handed (Eq. 9); stiffness K (3, 3)
+    [N/m] (Eq. 9-11); eigenvalues_* (3,) largest first [(m/s)²]; v_f, v_c (N, 3) [m/s] per
+    demonstration (Eq. 2-3).
+    """
+
+    direction: np.ndarray
+    speed: float
+    n_compliant_axes: int
+    compliant_axes: np.ndarray
+    theta: float
+    theta_threshold: float
+    eigenvalues_compliant: np.ndarray
+    eigenvalues_direction: np.ndarray
+    eigenvectors_compliant: np.ndarray
+    eigenvectors_direction: np.ndarray
+    rotation: np.ndarray
+    stiffness: np.ndarray
+    k: float
+    estimator: str
+    mean_vf: np.ndarray
+    mean_vc: np.ndarray
+    v_f: np.ndarray
+    v_c: np.ndarray
+    demonstrations: tuple[str, ...]
+    covariance_centred: bool = True
+    speed_source: str = "demonstrations"
+    segmentation: dict = field(default_factory=dict)
+    comply_version: str = __version__
+
+    @property
+    def n_demonstrations(self) -> int:
+        return len(self.demonstrations)
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"format": SPEC_FORMAT, "format_version": SPEC_FORMAT_VERSION}
+        for key, value in asdict(self).items():
+            if isinstance(value, np.ndarray):
+                value = value.tolist()
+            elif isinstance(value, tuple):
+                value = list(value)
+            out[key] = value
+        out["theta"] = self.theta if math.isfinite(self.theta) else None
+        out["n_demonstrations"] = self.n_demonstrations
+        out["units"] = {"speed": "m/s", "stiffness": "N/m", "k": "N/m", "v_f": "m/s",
+                        "v_c": "m/s", "eigenvalues": "(m/s)^2"}
+        out["frame"] = "world"
+        return out
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "spec") -> "LearnedSpec":
+        if not isinstance(data, dict):
+            raise FileFormatError(f"{source}: expected a JSON object")
+        kwargs: dict[str, Any] = {}
+        shapes = {"direction": (3,), "rotation": (3, 3), "stiffness": (3, 3),
+                  "eigenvalues_compliant": (3,), "eigenvalues_direction": (3,),
+                  "eigenvectors_compliant": (3, 3), "eigenvectors_direction": (3, 3),
+                  "mean_vf": (3,), "mean_vc": (3,)}
+        required = ("direction", "speed", "n_compliant_axes", "stiffness", "k")
+        for key in required:
+            if key not in data:
+                raise FileFormatError(f"{source}: missing key {key!r}")
+        for key, shape in shapes.items():
+            if key not in data:
+                continue
+            try:
+                arr = np.array(data[key], dtype=float)
+            except (TypeError, ValueError):
+                raise FileFormatError(f"{source}: {key}: expected numbers") from None
+            if arr.shape != shape or not np.isfinite(arr).all():
+                raise FileFormatError(
+                    f"{source}: {key}: expected finite numbers of shape {shape}")
+            kwargs[key] = arr
+        for key in ("compliant_axes", "v_f", "v_c"):
+            try:
+                arr = np.array(data.get(key, []), dtype=float).reshape(-1, 3)
+            except (TypeError, ValueError):
+                raise FileFormatError(f"{source}: {key}: expected a list of 3-vectors") from None
+            kwargs[key] = arr
+        try:
+            speed = float(data["speed"])
+            k = float(data["k"])
+            n_axes = int(data["n_compliant_axes"])
+        except (TypeError, ValueError):
+            raise FileFormatError(f"{source}: speed, k, n_compliant_axes must be numbers") from None
+        if not (math.isfinite(speed) and speed > 0):
+            raise FileFormatError(f"{source}: speed: expected a positive number of m/s")
+        if n_axes not in (0, 1, 2):
+            raise FileFormatError(f"{source}: n_compliant_axes: expected 0, 1 or 2")
+        norm = np.linalg.norm(kwargs["direction"])
+        if not 0.99 < norm < 1.01:
+            raise FileFormatError(f"{source}: direction: expected a unit vector (|d| = {norm:.3g})")
+        eye = np.eye(3)
+        raw_theta = data.get("theta")
+        kwargs.update(
+            direction=kwargs["direction"] / norm, speed=speed, n_compliant_axes=n_axes, k=k,
+            theta=float("inf") if raw_theta is None else float(raw_theta),
+            theta_threshold=float(data.get("theta_threshold", DEFAULT_THETA_THRESHOLD)),
+            estimator=str(data.get("estimator", DEFAULT_ESTIMATOR)),
+            demonstrations=tuple(str(s) for s in data.get("demonstrations", [])),
+            covariance_centred=bool(data.get("covariance_centred", True)),
+            speed_source=str(data.get("speed_source", "demonstrations")),
+            segmentation=dict(data.get("segmentation", {})),
+            comply_version=str(data.get("comply_version", "unknown")),
+        )
+        for key in ("rotation", "eigenvectors_compliant", "eigenvectors_direction"):
+            kwargs.setdefault(key, eye)
+        for key in ("eigenvalues_compliant", "eigenvalues_direction", "mean_vf", "mean_vc"):
+            kwargs.setdefault(key, np.zeros(3))
+        return cls(**kwargs)
+
+
+def save_spec(spec: LearnedSpec, path: str | Path) -> None:
+    """Write ``spec`` as JSON to ``path`` (atomically: a crash leaves the old file)."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(spec.to_json() + "\n")
+    tmp.replace(path)
+
+
+def load_spec(path: str | Path) -> LearnedSpec:
+    """Read a spec JSON file; :class:`FileFormatError` with the file name on any problem."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise FileFormatError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise FileFormatError(f"{path}: cannot read as a JSON spec ({exc.__class__.__name__})"
+                              ) from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise FileFormatError(f"{path}: not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    return LearnedSpec.from_dict(data, source=str(path))
+
+
+def learn(demos: Sequence[Demonstration], estimator: str = DEFAULT_ESTIMATOR,
+          theta_threshold: float = DEFAULT_THETA_THRESHOLD, k: float = DEFAULT_K,
+          v_des: float | None = None, force_threshold: float | None = None,
+          segmentation: SegmentationConfig | None = None,
+          min_compliance_ratio: float = DEFAULT_MIN_COMPLIANCE_RATIO) -> LearnedSpec:
+    """Learn a :class:`LearnedSpec` from demonstrations (Eq. 1-7, 9-12).
+
+    ``force_threshold`` [N] is a shortcut for ``SegmentationConfig(on_threshold_n=...)``.
+    """
+    if estimator not in ESTIMATORS:
+        raise ComplyError(f"estimator: expected one of {', '.join(ESTIMATORS)}, got {estimator!r}")
+    if not (math.isfinite(theta_threshold) and theta_threshold >= 1):
+        raise ComplyError(f"theta threshold: expected a number >= 1, got {theta_threshold}")
+    if not (math.isfinite(k) and k > 0):
+        raise ComplyError(f"k: expected a positive stiffness in N/m, got {k}")
+    if v_des is not None and not (math.isfinite(v_des) and v_des > 0):
+        raise ComplyError(f"v_des: expected a positive speed in m/s, got {v_des}")
+    if segmentation is None:
+        segmentation = (SegmentationConfig() if force_threshold is None
+                        else SegmentationConfig(on_threshold_n=float(force_threshold)))
+    demos = list(demos)
+    if not demos:
+        raise LearningError("no demonstrations to learn from")
+    features: list[DemoFeatures] = [demo_features(d, segmentation) for d in demos]
+    v_mean = np.array([ft.v_mean for ft in features])  # (N, 3)
+    v_f = np.array([ft.v_f for ft in features])  # (N, 3)
+    v_c = np.array([ft.v_c for ft in features])  # (N, 3)
+    n = len(demos)
+    if np.linalg.norm(v_f.mean(axis=0)) < 1e-12:
+        raise LearningError("the demonstrations do not move along their force: no direction")
+
+    pca_f, pca_c = pca(v_f), pca(v_c)  # Eq. 4-5
+    d = direction(v_f, estimator, pca_f)  # Eq. 6
+    th = theta(pca_c.eigenvalues)  # Eq. 7
+    compliant = has_compliant_motion(v_mean, v_c, min_compliance_ratio)
+    n_axes = count_compliant_axes(th, theta_threshold, n, compliant)
+    R = right_handed(pca_c.eigenvectors)  # Eq. 9
+    K = stiffness_matrix(R, n_axes, k)  # Eq. 10-11
+    speed = float(np.mean(np.linalg.norm(v_mean, axis=1))) if v_des is None else float(v_des)
+    if not speed > 0:
+        raise LearningError("the demonstrations do not move in contact: speed is zero")
+    return LearnedSpec(
+        direction=d, speed=speed, n_compliant_axes=n_axes, compliant_axes=R[:, :n_axes].T.copy(),
+        theta=th if n > 1 else float("inf"), theta_threshold=float(theta_threshold),
+        eigenvalues_compliant=pca_c.eigenvalues, eigenvalues_direction=pca_f.eigenvalues,
+        eigenvectors_compliant=pca_c.eigenvectors, eigenvectors_direction=pca_f.eigenvectors,
+        rotation=R, stiffness=K, k=float(k), estimator=estimator,
+        mean_vf=pca_f.mean, mean_vc=pca_c.mean, v_f=v_f, v_c=v_c,
+        demonstrations=tuple(dm.name or f"demo{i}" for i, dm in enumerate(demos)),
+        covariance_centred=pca_c.centred,
+        speed_source="demonstrations" if v_des is None else "given",
+        segmentation={"on_threshold_n": segmentation.on_threshold_n,
+                      "off_threshold_n": segmentation.off,
+                      "min_samples": segmentation.min_samples,
+                      "use_file_mask": segmentation.use_file_mask},
+    )
