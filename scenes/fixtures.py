@@ -1,0 +1,136 @@
+"""Assembly fixtures built from convex pieces (MuJoCo collides a mesh as its convex hull).
+
+Every fixture is a static body whose local origin is the floor of the fixture (the funnel's floor,
+the valley's apex line, the groove's and the hole's bottom) and whose local z axis points out of it;
+the body stands at ``FIXTURE_ORIGIN + base`` and is tilted by ``rot_x(tilt_deg)`` for funnels.
+
+Walls of revolution are rings of thin boxes (:func:`add_ring`): box *i* lies on the tangent plane
+of the cone at azimuth *i*, solid on the outside of that plane. The hollow inside is then exactly
+the intersection of the inner half-spaces, an n-sided pyramid, whatever the boxes' overlap, so
+boxes made a little wider than the circumscribed polygon leave no gap and never intrude.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from .frames import mat_to_quat_wxyz
+from .registry import FIXTURE_ORIGIN, SceneInfo, rot_x
+from .robot import FIXTURE_CONAFFINITY, FIXTURE_CONTYPE
+
+WALL = 0.004  # [m] wall thickness
+RING_SEGMENTS = 24
+ALUMINIUM = (0.78, 0.80, 0.84, 1.0)
+TABLE = (0.55, 0.42, 0.30, 1.0)
+
+
+def _box(body, name: str, center, R, half_sizes, friction: float, rgba=ALUMINIUM) -> None:
+    body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=list(map(float, center)),
+                  quat=list(mat_to_quat_wxyz(R)), size=list(map(float, half_sizes)),
+                  friction=[friction, 0.005, 0.0001], rgba=rgba, contype=FIXTURE_CONTYPE,
+                  conaffinity=FIXTURE_CONAFFINITY, group=0)
+
+
+def _panel(body, name, p0, p1, width_dir, half_width, friction, extend=(0.0, 0.0)) -> None:
+    """A thin box whose inner face spans the segment p0 -> p1 (local, (3,)) and ``±half_width``
+    along ``width_dir``; the solid lies on the side ``cross(width_dir, p1 - p0)``."""
+    p0, p1, w = (np.asarray(a, dtype=float) for a in (p0, p1, width_dir))
+    t = p1 - p0
+    L = np.linalg.norm(t)
+    t /= L
+    n_out = np.cross(w, t)
+    p0 = p0 - extend[0] * t
+    L = L + extend[0] + extend[1]
+    center = p0 + 0.5 * L * t + 0.5 * WALL * n_out
+    R = np.column_stack([w, t, n_out])
+    _box(body, name, center, R, (half_width, 0.5 * L, 0.5 * WALL), friction)
+
+
+def add_ring(body, prefix: str, r0: float, z0: float, r1: float, z1: float, friction: float,
+             n: int = RING_SEGMENTS, extend=(0.0, 0.0)) -> None:
+    """A wall of revolution from radius ``r0`` at height ``z0`` to ``r1`` at ``z1`` [m]."""
+    half_width = 1.04 * max(r0, r1) * np.tan(np.pi / n)
+    for i in range(n):
+        phi = 2 * np.pi * i / n
+        radial = np.array([np.cos(phi), np.sin(phi), 0.0])
+        tangent = np.array([-np.sin(phi), np.cos(phi), 0.0])
+        p0 = r0 * radial + [0, 0, z0]
+        p1 = r1 * radial + [0, 0, z1]
+        # width along +tangent makes cross(width, p1 - p0) point away from the axis/downward
+        _panel(body, f"{prefix}{i}", p0, p1, tangent, half_width, friction, extend)
+
+
+def _slab(body, name: str, half_x: float, half_y: float, thickness: float, friction: float) -> None:
+    _box(body, name, (0, 0, -thickness / 2), np.eye(3), (half_x, half_y, thickness / 2), friction)
+
+
+def build_valley(body, g, friction):
+    """Two plates at 45° meeting in a line along y at the local origin."""
+    hw, half_len = g["half_width"], g["length"] / 2
+    for sign, name in ((1, "valley_plate_pos"), (-1, "valley_plate_neg")):
+        p0, p1 = np.zeros(3), np.array([sign * hw, 0, hw])
+        w = np.array([0, sign * 1.0, 0])  # solid below the plate
+        _panel(body, name, p0, p1, w, half_len, friction, extend=(0.006, 0.0))
+    _slab(body, "valley_base", hw + 0.02, half_len, g["base"], friction)
+
+
+def build_funnel(body, g, friction):
+    """A 45° cone from the floor (radius ``bottom_radius``) up to the rim, on a floor disk."""
+    height = (g["rim_radius"] - g["bottom_radius"]) / np.tan(np.deg2rad(g["half_angle_deg"]))
+    add_ring(body, "funnel_wall", g["bottom_radius"], 0.0, g["rim_radius"], height, friction,
+             extend=(0.004, 0.0))
+    _slab(body, "funnel_floor", g["rim_radius"] + 0.01, g["rim_radius"] + 0.01, g["base"],
+          friction)
+
+
+def build_groove(body, g, friction):
+    """A slot along x with 45° chamfers and flat tops on both sides."""
+    sw, cw, depth, half_len = (g["slot_half_width"], g["chamfer_half_width"], g["slot_depth"],
+                               g["length"] / 2)
+    top = depth + cw - sw
+    for sign, s in ((1, "pos"), (-1, "neg")):
+        w = np.array([-sign * 1.0, 0, 0])  # width along x; solid away from the slot
+        _panel(body, f"groove_slot_{s}", [0, sign * sw, 0], [0, sign * sw, depth], w, half_len,
+               friction, extend=(0.004, 0.0))
+        _panel(body, f"groove_chamfer_{s}", [0, sign * sw, depth], [0, sign * cw, top], w,
+               half_len, friction, extend=(0.002, 0.0))
+        _panel(body, f"groove_top_{s}", [0, sign * cw, top], [0, sign * (cw + 0.03), top], w,
+               half_len, friction)
+    _slab(body, "groove_base", half_len, cw + 0.03, g["base"], friction)
+
+
+def build_hole(body, g, friction):
+    """A cylindrical hole with a 45° chamfer and a flat top around it."""
+    rh, rc, depth = g["hole_radius"], g["chamfer_radius"], g["hole_depth"]
+    top = depth + rc - rh
+    add_ring(body, "hole_wall", rh, 0.0, rh, depth, friction, extend=(0.004, 0.0))
+    add_ring(body, "hole_chamfer", rh, depth, rc, top, friction, extend=(0.002, 0.0))
+    add_ring(body, "hole_top", rc, top, rc + 0.03, top, friction)
+    _slab(body, "hole_floor", rc + 0.03, rc + 0.03, g["base"], friction)
+
+
+_KINDS = {"valley": build_valley, "funnel": build_funnel, "groove": build_groove,
+          "hole": build_hole}
+
+
+def add_fixture(spec: mujoco.MjSpec, info: SceneInfo) -> None:
+    """Add the table and ``info``'s fixture (static, world frame as published) to ``spec``."""
+    g = info.geometry
+    table_top = FIXTURE_ORIGIN[2]
+    table = spec.worldbody.add_body(name="table", pos=[FIXTURE_ORIGIN[0], 0, table_top / 2])
+    table.add_geom(name="table_top", type=mujoco.mjtGeom.mjGEOM_BOX,
+                   size=[0.18, 0.25, table_top / 2 - 0.001], rgba=TABLE,
+                   friction=[info.friction, 0.005, 0.0001],
+                   contype=FIXTURE_CONTYPE, conaffinity=FIXTURE_CONAFFINITY)
+    pos = FIXTURE_ORIGIN + [0, 0, g["base"]]
+    body = spec.worldbody.add_body(name="fixture", pos=list(pos),
+                                   quat=list(mat_to_quat_wxyz(rot_x(info.tilt_deg))))
+    _KINDS[info.kind](body, g, info.friction)
+
+
+def add_floor_and_light(spec: mujoco.MjSpec) -> None:
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2, 2, 0.1],
+                            rgba=(0.3, 0.32, 0.35, 1), contype=FIXTURE_CONTYPE,
+                            conaffinity=FIXTURE_CONAFFINITY)
+    spec.worldbody.add_light(name="sun", pos=[0.5, -0.5, 2.0], dir=[0, 0.3, -1])

@@ -1,0 +1,275 @@
+"""The scene registry: every assembly fixture with its published ground truth (world frame).
+
+Each :class:`SceneInfo` says where the tool tip should end (``goal``, a point, or a segment
+``goal ± goal_half_length · goal_axis`` for a groove whose bottom is a line), the direction the
+teacher pushes (``expected_direction``, unit), how many compliant axes the learner should find
+(``expected_compliant_axes``, for the teacher's ``direct`` style), the region of valid starts and,
+for funnels and holes, the opening's rim (``opening_center``, ``opening_radius``).
+
+``wall_angle_deg`` is the angle between a wall and the plane perpendicular to the expected
+direction: by Eq. 13 the tool slides down a wall while tan(α) > μ (μ the static friction). The
+default friction μ = 0.25 is a plastic/steel pen tip on aluminium (0.2-0.3); μ ≥ 1 sticks on 45°.
+
+Scenes take parameters (``friction``, and ``tilt_deg`` for funnels): :func:`scene_info` gives the
+ground truth for any parameters; :data:`SCENES` holds the defaults, sorted by name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from learner.errors import ComplyError
+
+from .robot import TIP_RADIUS
+
+DEFAULT_FRICTION = 0.25
+#: Where every fixture stands: its local origin in the world [m] (in front of the arm).
+FIXTURE_ORIGIN = np.array([0.55, 0.0, 0.10])
+#: A tip within this distance of the goal counts as arrived [m].
+SUCCESS_TOLERANCE = 0.006
+
+
+class SceneError(ComplyError):
+    """An unknown scene or a bad scene parameter."""
+
+
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v)
+
+
+def rot_x(deg: float) -> np.ndarray:
+    """Rotation (3, 3) about the world x axis by ``deg`` degrees."""
+    a = np.deg2rad(deg)
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+@dataclass(frozen=True, eq=False)
+class StartRegion:
+    """Valid starts: points ``height`` above an entry plane through ``center`` (normal ``axis``,
+    pointing out of the fixture) whose projection along the axis lies inside a disk of radius
+    ``half_u`` (``shape="disk"``) or a rectangle ``half_u`` × ``half_v`` along ``u_dir`` and
+    ``axis × u_dir`` (``shape="box"``). Invalid starts lie at the same heights but project outside
+    ``outside_factor`` × the region (over the fixture's outer walls or the table)."""
+
+    center: np.ndarray  # (3,) [m]
+    axis: np.ndarray  # (3,) unit
+    u_dir: np.ndarray  # (3,) unit, perpendicular to axis
+    half_u: float  # [m]
+    half_v: float  # [m] (box only)
+    shape: str  # "disk" | "box"
+    height: tuple[float, float] = (0.02, 0.05)  # [m] above the entry plane
+    outside_factor: float = 1.5
+
+    @property
+    def v_dir(self) -> np.ndarray:
+        return np.cross(self.axis, self.u_dir)
+
+    def _plane_coords(self, p) -> tuple[float, float, float]:
+        r = np.asarray(p, dtype=float) - self.center
+        return float(r @ self.u_dir), float(r @ self.v_dir), float(r @ self.axis)
+
+    def contains(self, p) -> bool:
+        """True when ``p`` (3,) [m] projects into the region (any height above the plane)."""
+        u, v, h = self._plane_coords(p)
+        if h <= 0:
+            return False
+        if self.shape == "disk":
+            return np.hypot(u, v) <= self.half_u
+        return abs(u) <= self.half_u and abs(v) <= self.half_v
+
+    def describe(self) -> dict[str, Any]:
+        return {"shape": self.shape, "center": self.center.tolist(), "axis": self.axis.tolist(),
+                "u_dir": self.u_dir.tolist(), "half_u": self.half_u, "half_v": self.half_v,
+                "height": list(self.height)}
+
+    def sample(self, rng: np.random.Generator, n: int = 1, valid: bool = True,
+               side: int | None = None) -> np.ndarray:
+        """``n`` starts (n, 3) [m]; ``valid=False`` gives starts outside the region. ``side``
+        (+1/-1) restricts the sign of the u coordinate (the two sides of a valley)."""
+        out = np.empty((n, 3))
+        for i in range(n):
+            h = rng.uniform(*self.height)
+            if self.shape == "disk":
+                if valid:
+                    r = self.half_u * np.sqrt(rng.uniform(0.05, 0.8))
+                else:
+                    r = self.half_u * rng.uniform(self.outside_factor, self.outside_factor + 0.4)
+                phi = rng.uniform(0, 2 * np.pi)
+                u, v = r * np.cos(phi), r * np.sin(phi)
+                if side is not None:
+                    u = side * abs(u)
+            else:
+                s = side if side is not None else rng.choice((-1, 1))
+                if valid:
+                    u = s * self.half_u * rng.uniform(0.3, 0.8)
+                else:
+                    u = s * self.half_u * rng.uniform(self.outside_factor, self.outside_factor + 0.4)
+                v = self.half_v * rng.uniform(-0.5, 0.5)
+            out[i] = self.center + u * self.u_dir + v * self.v_dir + h * self.axis
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class SceneInfo:
+    """Ground truth of one scene, world frame. See the module docstring."""
+
+    name: str
+    title: str
+    kind: str  # fixture builder: "valley" | "funnel" | "groove" | "hole"
+    goal: np.ndarray  # (3,) [m] tool-tip centre at the end
+    expected_direction: np.ndarray  # (3,) unit
+    expected_compliant_axes: int
+    start_region: StartRegion
+    wall_angle_deg: float
+    friction: float = DEFAULT_FRICTION
+    tilt_deg: float = 0.0
+    opening_center: np.ndarray | None = None  # (3,) [m]
+    opening_radius: float | None = None  # [m]
+    goal_axis: np.ndarray | None = None  # (3,) unit, a line goal (groove bottoms)
+    goal_half_length: float = 0.0  # [m]
+    geometry: dict[str, float] = field(default_factory=dict)  # fixture dimensions [m]
+    tolerance: float = SUCCESS_TOLERANCE  # [m]
+
+    @property
+    def params(self) -> dict[str, float]:
+        p = {"friction": self.friction}
+        if self.kind == "funnel":
+            p["tilt_deg"] = self.tilt_deg
+        return p
+
+    def goal_distance(self, p) -> float:
+        """Distance [m] from ``p`` (3,) to the goal point, or to the goal segment."""
+        r = np.asarray(p, dtype=float) - self.goal
+        if self.goal_axis is not None:
+            s = np.clip(r @ self.goal_axis, -self.goal_half_length, self.goal_half_length)
+            r = r - s * self.goal_axis
+        return float(np.linalg.norm(r))
+
+    def sample_starts(self, rng, n=1, valid=True, side=None) -> np.ndarray:
+        return self.start_region.sample(rng, n, valid, side)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form (``comply scenes --json``)."""
+        d: dict[str, Any] = {
+            "name": self.name, "title": self.title,
+            "goal": self.goal.tolist(),
+            "expected_direction": self.expected_direction.tolist(),
+            "expected_compliant_axes": self.expected_compliant_axes,
+            "wall_angle_deg": self.wall_angle_deg, "friction": self.friction,
+            "params": self.params, "tolerance": self.tolerance,
+            "start_region": self.start_region.describe(),
+        }
+        if self.opening_center is not None:
+            d["opening_center"] = self.opening_center.tolist()
+            d["opening_radius"] = self.opening_radius
+        if self.goal_axis is not None:
+            d["goal_axis"] = self.goal_axis.tolist()
+            d["goal_half_length"] = self.goal_half_length
+        return d
+
+
+# ---- geometry of each fixture (local frame: origin on the table, z up) ----------------------
+VALLEY = dict(half_width=0.07, length=0.24, base=0.01)  # 45° plates, bottom line along y
+FUNNEL = dict(rim_radius=0.06, bottom_radius=0.006, base=0.01, half_angle_deg=45.0)
+GROOVE = dict(chamfer_half_width=0.04, slot_half_width=0.007, slot_depth=0.015,
+              length=0.24, base=0.01)  # along x
+HOLE = dict(chamfer_radius=0.035, hole_radius=0.008, hole_depth=0.02, base=0.01)
+
+
+def _valley(name: str, friction: float, **_) -> SceneInfo:
+    g = VALLEY
+    apex = FIXTURE_ORIGIN + [0, 0, g["base"]]
+    goal = apex + [0, 0, TIP_RADIUS * np.sqrt(2.0)]  # a ball in a 90° V
+    top = apex + [0, 0, g["half_width"]]
+    region = StartRegion(top, np.array([0, 0, 1.0]), np.array([1.0, 0, 0]),
+                         g["half_width"] - 0.01, g["length"] / 2 - 0.04, "box")
+    return SceneInfo(name, "Valley: two plates at 45°", "valley", goal, np.array([0, 0, -1.0]), 1,
+                     region, 45.0, friction, goal_axis=np.array([0, 1.0, 0]),
+                     goal_half_length=g["length"] / 2 - 0.02, geometry=dict(g))
+
+
+def _funnel(name: str, friction: float, tilt_deg: float = 0.0, **_) -> SceneInfo:
+    g = FUNNEL
+    R = rot_x(tilt_deg)
+    floor = FIXTURE_ORIGIN + [0, 0, g["base"]]
+    goal = floor + R @ [0, 0, TIP_RADIUS]
+    height = (g["rim_radius"] - g["bottom_radius"]) / np.tan(np.deg2rad(g["half_angle_deg"]))
+    axis = R @ [0, 0, 1.0]
+    rim = floor + height * axis
+    region = StartRegion(rim, axis, R @ [1.0, 0, 0], g["rim_radius"] - 0.012, 0.0, "disk")
+    title = "Funnel, upward" if tilt_deg == 0 else f"Funnel tilted {tilt_deg:g}° sideways"
+    return SceneInfo(name, title, "funnel", goal, -axis, 2, region,
+                     90.0 - g["half_angle_deg"], friction, tilt_deg, rim, g["rim_radius"],
+                     geometry=dict(g, height=height))
+
+
+def _groove(name: str, friction: float, **_) -> SceneInfo:
+    g = GROOVE
+    bottom = FIXTURE_ORIGIN + [0, 0, g["base"]]
+    goal = bottom + [0, 0, TIP_RADIUS]
+    top = bottom + [0, 0, g["slot_depth"] + g["chamfer_half_width"] - g["slot_half_width"]]
+    region = StartRegion(top, np.array([0, 0, 1.0]), np.array([0, 1.0, 0]),
+                         g["chamfer_half_width"] - 0.008, g["length"] / 2 - 0.05, "box")
+    return SceneInfo(name, "Chamfered groove along x (one compliant axis)", "groove", goal,
+                     np.array([0, 0, -1.0]), 1, region, 45.0, friction,
+                     goal_axis=np.array([1.0, 0, 0]), goal_half_length=g["length"] / 2 - 0.03,
+                     geometry=dict(g))
+
+
+def _hole(name: str, friction: float, **_) -> SceneInfo:
+    g = HOLE
+    floor = FIXTURE_ORIGIN + [0, 0, g["base"]]
+    goal = floor + [0, 0, TIP_RADIUS]
+    rim = floor + [0, 0, g["hole_depth"] + g["chamfer_radius"] - g["hole_radius"]]
+    region = StartRegion(rim, np.array([0, 0, 1.0]), np.array([1.0, 0, 0]),
+                         g["chamfer_radius"] - 0.008, 0.0, "disk")
+    return SceneInfo(name, "Chamfered hole (peg-in-hole)", "hole", goal, np.array([0, 0, -1.0]),
+                     2, region, 45.0, friction, opening_center=rim,
+                     opening_radius=g["chamfer_radius"], geometry=dict(g))
+
+
+_BUILDERS = {
+    "chamfered-hole": (_hole, {}),
+    "funnel": (_funnel, {"tilt_deg": 0.0}),
+    "funnel-tilted": (_funnel, {"tilt_deg": 19.0}),
+    "groove": (_groove, {}),
+    "valley": (_valley, {}),
+}
+
+
+def scene_info(name: str, friction: float | None = None, tilt_deg: float | None = None
+               ) -> SceneInfo:
+    """Ground truth of scene ``name`` with parameters (None: the scene's default)."""
+    if name not in _BUILDERS:
+        raise SceneError(f"unknown scene {name!r}; expected one of {', '.join(sorted(_BUILDERS))}")
+    builder, defaults = _BUILDERS[name]
+    mu = DEFAULT_FRICTION if friction is None else float(friction)
+    if not 0.0 <= mu <= 2.0 or not np.isfinite(mu):
+        raise SceneError(f"friction: expected a coefficient in [0, 2], got {friction!r}")
+    kwargs = dict(defaults)
+    if tilt_deg is not None:
+        if "tilt_deg" not in defaults:
+            raise SceneError(f"scene {name!r} takes no tilt_deg (only funnels tilt)")
+        if not -40.0 <= float(tilt_deg) <= 40.0:
+            raise SceneError(f"tilt_deg: expected -40..40 degrees, got {tilt_deg!r}")
+        kwargs["tilt_deg"] = float(tilt_deg)
+    return builder(name, mu, **kwargs)
+
+
+#: Default ground truth of every scene, sorted by name.
+SCENES: dict[str, SceneInfo] = {name: scene_info(name) for name in sorted(_BUILDERS)}
+
+
+def with_params(info: SceneInfo, **params) -> SceneInfo:
+    """``info`` rebuilt with other parameters (``friction``, ``tilt_deg``)."""
+    return scene_info(info.name, params.get("friction", info.friction),
+                      params.get("tilt_deg", info.tilt_deg if info.kind == "funnel" else None))
+
+
+__all__ = ["SCENES", "SceneInfo", "StartRegion", "SceneError", "scene_info", "with_params",
+           "DEFAULT_FRICTION", "SUCCESS_TOLERANCE"]

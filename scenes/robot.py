@@ -1,0 +1,175 @@
+"""The KUKA LWR4+ arm, the ATI mini45 wrist sensor and the pen-like tool, built with MjSpec.
+
+Kinematics follow the LWR4+'s published geometry: joint axes alternate z, y, z, -y, z, y, z (the
+arm stands straight up at q = 0); the shoulder (joint 2) is 0.31 m above the base, the elbow
+(joint 4) 0.40 m above the shoulder, the wrist (joint 6) 0.39 m above the elbow, and the flange
+0.078 m above the wrist. Joint limits, link masses and torque limits are the published values
+(masses rounded from the identification of Jubien et al. 2014, which sums to ~15 kg).
+
+Below the flange hang, in order:
+
+- ``ft_sensor``: the ATI mini45 (45 mm diameter, 15.7 mm thick, 92 g);
+- ``tool``: a pen (mount + 120 mm shaft of 5 mm radius + a 4 mm ball tip), 100 g.
+
+The force/torque sensors ``ft_force``/``ft_torque`` sit on site ``ft`` at the sensor's tool-side
+face; MuJoCo reports the wrench that the sensor body exerts on the tool subtree, in the site frame.
+Site ``tip`` is the centre of the ball tip: the "tool tip" everywhere in Comply.
+
+All angles here are radians (``spec.compiler.degree = False``). The arm is torque-controlled:
+one ``motor`` actuator per joint, ``ctrlrange`` = the torque limit [N·m].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+N_JOINTS = 7
+JOINT_NAMES = tuple(f"j{i}" for i in range(1, N_JOINTS + 1))
+#: Joint axes in the parent frame at q = 0.
+JOINT_AXES = ((0, 0, 1), (0, 1, 0), (0, 0, 1), (0, -1, 0), (0, 0, 1), (0, 1, 0), (0, 0, 1))
+#: Position of each joint's body in its parent [m]; the 0.31/0.40/0.39 offsets are split at
+#: the roll joints (3, 5) so that every link gets a body of its own.
+JOINT_OFFSETS = ((0, 0, 0.0), (0, 0, 0.31), (0, 0, 0.20), (0, 0, 0.20), (0, 0, 0.20),
+                 (0, 0, 0.19), (0, 0, 0.0))
+FLANGE_OFFSET = 0.078  # [m] wrist (joint 6) to flange
+JOINT_LIMITS_DEG = (170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 170.0)
+TORQUE_LIMITS = (176.0, 176.0, 100.0, 100.0, 100.0, 38.0, 38.0)  # [N·m]
+LINK_MASSES = (2.7, 2.7, 2.7, 2.7, 1.7, 1.6, 0.3)  # [kg]
+JOINT_DAMPING = 0.5  # [N·m·s/rad], viscous friction of the harmonic drives
+JOINT_ARMATURE = 0.05  # [kg·m²], reflected rotor inertia
+
+SENSOR_RADIUS, SENSOR_LENGTH, SENSOR_MASS = 0.0225, 0.0157, 0.0917  # ATI mini45 [m, m, kg]
+TOOL_MOUNT_LENGTH = 0.015  # [m]
+TOOL_SHAFT_LENGTH = 0.12  # [m]
+TOOL_SHAFT_RADIUS = 0.005  # [m]
+TIP_RADIUS = 0.004  # [m]
+TOOL_MASS = 0.1  # [kg]
+#: Tip centre below the sensor's tool-side face, along the flange z axis [m].
+TIP_OFFSET = TOOL_MOUNT_LENGTH + TOOL_SHAFT_LENGTH
+
+#: Collision classes: tool geoms (2) touch fixtures and floor (1); the arm touches nothing.
+TOOL_CONTYPE, TOOL_CONAFFINITY = 2, 1
+FIXTURE_CONTYPE, FIXTURE_CONAFFINITY = 1, 2
+
+KUKA_ORANGE = (0.95, 0.45, 0.05, 1.0)
+KUKA_GREY = (0.75, 0.75, 0.78, 1.0)
+
+
+@dataclass(frozen=True)
+class RobotNames:
+    """Names of the MuJoCo elements the controllers look up."""
+
+    joints: tuple[str, ...] = JOINT_NAMES
+    flange_body: str = "link7"
+    sensor_body: str = "ft_sensor"
+    tool_body: str = "tool"
+    ft_site: str = "ft"
+    tip_site: str = "tip"
+    force_sensor: str = "ft_force"
+    torque_sensor: str = "ft_torque"
+
+
+NAMES = RobotNames()
+
+
+def _cylinder_inertia(mass: float, radius: float, length: float) -> list[float]:
+    """Diagonal inertia [kg·m²] of a solid cylinder along z."""
+    ixx = mass * (3 * radius**2 + length**2) / 12.0
+    return [ixx, ixx, 0.5 * mass * radius**2]
+
+
+def _link_visuals(body, index: int, length: float) -> None:
+    """Capsule + joint housing that read as an LWR link (no collisions)."""
+    radius = 0.065 if index < 4 else 0.055
+    common = dict(contype=0, conaffinity=0, group=1)
+    if length > 0:
+        body.add_geom(type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[radius * 0.9, 0, 0],
+                      fromto=[0, 0, 0.0, 0, 0, length], rgba=KUKA_ORANGE, **common)
+    axis = JOINT_AXES[index]
+    if axis[2] == 0:  # a pitch joint: a housing across its axis
+        body.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[radius, radius, 0],
+                      quat=[np.sqrt(0.5), np.sqrt(0.5), 0, 0], rgba=KUKA_GREY, **common)
+
+
+def add_robot(parent_body, base_pos=(0.0, 0.0, 0.0)) -> None:
+    """Append the LWR4+ with sensor and tool under ``parent_body`` (an MjSpec body)."""
+    parent = parent_body.add_body(name="base", pos=list(base_pos))
+    parent.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.09, 0.05, 0], pos=[0, 0, 0.05],
+                    rgba=KUKA_GREY, contype=0, conaffinity=0, group=1)
+    for i in range(N_JOINTS):
+        next_len = JOINT_OFFSETS[i + 1][2] if i + 1 < N_JOINTS else FLANGE_OFFSET
+        body = parent.add_body(name=f"link{i + 1}", pos=list(JOINT_OFFSETS[i]))
+        body.explicitinertial = True
+        body.mass = LINK_MASSES[i]
+        body.ipos = [0, 0, 0.5 * next_len]
+        body.inertia = _cylinder_inertia(LINK_MASSES[i], 0.06, max(next_len, 0.05))
+        limit = np.deg2rad(JOINT_LIMITS_DEG[i])
+        body.add_joint(name=JOINT_NAMES[i], type=mujoco.mjtJoint.mjJNT_HINGE,
+                       axis=list(JOINT_AXES[i]), range=[-limit, limit], limited=True,
+                       damping=JOINT_DAMPING, armature=JOINT_ARMATURE)
+        _link_visuals(body, i, next_len)
+        parent = body
+    flange = parent
+    flange.add_site(name="flange", pos=[0, 0, FLANGE_OFFSET], size=[0.005, 0, 0])
+
+    sensor = flange.add_body(name="ft_sensor", pos=[0, 0, FLANGE_OFFSET])
+    sensor.explicitinertial = True
+    sensor.mass = SENSOR_MASS
+    sensor.ipos = [0, 0, SENSOR_LENGTH / 2]
+    sensor.inertia = _cylinder_inertia(SENSOR_MASS, SENSOR_RADIUS, SENSOR_LENGTH)
+    sensor.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, pos=[0, 0, SENSOR_LENGTH / 2],
+                    size=[SENSOR_RADIUS, SENSOR_LENGTH / 2, 0], rgba=(0.2, 0.2, 0.22, 1),
+                    contype=0, conaffinity=0, group=1)
+
+    tool = sensor.add_body(name="tool", pos=[0, 0, SENSOR_LENGTH])
+    tool.explicitinertial = True
+    tool.mass = TOOL_MASS
+    tool.ipos = [0, 0, 0.5 * TIP_OFFSET]
+    tool.inertia = _cylinder_inertia(TOOL_MASS, TOOL_SHAFT_RADIUS, TIP_OFFSET)
+    tool.add_site(name="ft", pos=[0, 0, 0], size=[0.004, 0, 0])
+    tool.add_site(name="tip", pos=[0, 0, TIP_OFFSET], size=[0.002, 0, 0], rgba=(1, 0, 0, 1))
+    tool.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, pos=[0, 0, TOOL_MOUNT_LENGTH / 2],
+                  size=[0.012, TOOL_MOUNT_LENGTH / 2, 0], rgba=KUKA_GREY,
+                  contype=0, conaffinity=0, group=1)
+    tool.add_geom(name="tool_shaft", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                  size=[TOOL_SHAFT_RADIUS, 0, 0],
+                  fromto=[0, 0, TOOL_MOUNT_LENGTH + TOOL_SHAFT_RADIUS,
+                          0, 0, TIP_OFFSET - TIP_RADIUS - TOOL_SHAFT_RADIUS],
+                  rgba=(0.1, 0.3, 0.8, 1), contype=TOOL_CONTYPE,
+                  conaffinity=TOOL_CONAFFINITY, group=1)
+    tool.add_geom(name="tool_tip", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[TIP_RADIUS, 0, 0],
+                  pos=[0, 0, TIP_OFFSET], rgba=(0.9, 0.9, 0.9, 1), contype=TOOL_CONTYPE,
+                  conaffinity=TOOL_CONAFFINITY, group=1)
+
+
+def add_actuators_and_sensors(spec: mujoco.MjSpec) -> None:
+    """One torque motor per joint (ctrlrange = torque limit) and the wrist F/T sensor."""
+    for name, limit in zip(JOINT_NAMES, TORQUE_LIMITS):
+        act = spec.add_actuator(name=f"motor_{name}", target=name,
+                                trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act.set_to_motor()
+        act.ctrlrange = [-limit, limit]
+        act.ctrllimited = True
+    spec.add_sensor(name="ft_force", type=mujoco.mjtSensor.mjSENS_FORCE,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE, objname="ft")
+    spec.add_sensor(name="ft_torque", type=mujoco.mjtSensor.mjSENS_TORQUE,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE, objname="ft")
+
+
+def robot_spec(timestep: float = 0.001) -> mujoco.MjSpec:
+    """A spec holding only the robot (for pinocchio, and the base of every world)."""
+    spec = mujoco.MjSpec()
+    spec.modelname = "lwr4plus"
+    spec.compiler.degree = False
+    spec.option.timestep = timestep
+    spec.option.gravity = [0, 0, -9.81]
+    add_robot(spec.worldbody)
+    add_actuators_and_sensors(spec)
+    return spec
+
+
+#: A comfortable posture [rad]: elbow bent, tool pointing down in front of the base.
+HOME_Q = np.array([0.0, 0.5, 0.0, -1.6, 0.0, 1.04, 0.0])
