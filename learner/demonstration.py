@@ -126,6 +126,11 @@ class Demonstration:
         object.__setattr__(self, "meta", MappingProxyType(dict(self.meta)))
 
     @property
+    def label(self) -> str:
+        """What error messages call this demonstration: its source file, else its name."""
+        return str(self.meta.get("source") or self.name or "demonstration")
+
+    @property
     def n_samples(self) -> int:
         return int(self.t.shape[0])
 

@@ -209,7 +209,7 @@ def read_npz(path: str | Path) -> Demonstration:
     channels = {k: v for k, v in arrays.items() if k not in CORE_FIELDS}
     try:
         return Demonstration(arrays["t"], arrays["x"], arrays["f"], arrays.get("contact"),
-                             channels, name, meta)
+                             channels, name, {**meta, "source": str(path)})
     except DemonstrationError as exc:
         msg = str(exc)
         raise FileFormatError(f"{path}: {msg}") from None
@@ -234,6 +234,8 @@ def load_demonstration(path: str | Path) -> Demonstration:
     """Read a ``.csv`` or ``.npz`` demonstration file."""
     path = Path(path)
     suffix = path.suffix.lower()
+    if not path.exists():
+        raise FileFormatError(f"{path}: no such file")
     if suffix == ".csv":
         return read_csv(path)
     if suffix == ".npz":

@@ -83,7 +83,7 @@ def contact_phase(demo: Demonstration, config: SegmentationConfig = Segmentation
     """The in-contact phase as a slice of samples; :class:`LearningError` when there is none."""
     start, stop = longest_run(contact_mask(demo, config))
     if stop - start < config.min_samples:
-        label = demo.name or "demonstration"
+        label = demo.label
         if demo.contact is not None and config.use_file_mask:
             why = (f"its contact column marks {stop - start} consecutive samples, "
                    f"at least {config.min_samples} needed")

@@ -57,7 +57,7 @@ def demo_features(demo: Demonstration, config: SegmentationConfig = Segmentation
     """Eq. 1-3 for one demonstration, on its in-contact phase only."""
     phase = contact_phase(demo, config)
     v_mean, f_mean = velocity_and_force_means(demo.x[phase], demo.f[phase], demo.t[phase])
-    label = demo.name or "demonstration"
+    label = demo.label
     if np.linalg.norm(f_mean) < 1e-9:
         raise LearningError(f"{label}: the mean contact force is zero; no direction to learn")
     f_hat, v_f, v_c = split_velocity(v_mean, f_mean)

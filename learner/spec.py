@@ -135,7 +135,7 @@ class LearnedSpec:
         eye = np.eye(3)
         raw_theta = data.get("theta")
         kwargs.update(
-            direction=kwargs["direction"] / norm, speed=speed, n_compliant_axes=n_axes, k=k,
+            direction=kwargs["direction"] / (norm if abs(norm - 1) > 1e-12 else 1.0), speed=speed, n_compliant_axes=n_axes, k=k,
             theta=float("inf") if raw_theta is None else float(raw_theta),
             theta_threshold=float(data.get("theta_threshold", DEFAULT_THETA_THRESHOLD)),
             estimator=str(data.get("estimator", DEFAULT_ESTIMATOR)),

@@ -1,0 +1,41 @@
+"""Shared fixtures: synthetic demonstrations with known answers, and a CLI runner."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from learner.synthetic import funnel_demo, valley_demo
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(12345)
+
+
+@pytest.fixture
+def valley_direct(rng):
+    return [valley_demo(rng, side=1 if i % 2 else -1, style="direct", name=f"vd{i}")
+            for i in range(8)]
+
+
+@pytest.fixture
+def valley_indirect(rng):
+    # Both sides, both drift directions along the valley.
+    return [valley_demo(rng, side=1 if i % 2 else -1, style="indirect", name=f"vi{i}")
+            for i in range(8)]
+
+
+@pytest.fixture
+def funnel_all_around(rng):
+    return [funnel_demo(rng, azimuth=a, name=f"f{i}")
+            for i, a in enumerate(np.linspace(0, 2 * np.pi, 8, endpoint=False))]
+
+
+def run_comply(*args: str, cwd=None) -> subprocess.CompletedProcess:
+    """Run the ``comply`` command line in a fresh interpreter."""
+    return subprocess.run([sys.executable, "-m", "app.cli", *map(str, args)], capture_output=True,
+                          text=True, cwd=cwd, timeout=300)

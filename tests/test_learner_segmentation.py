@@ -1,0 +1,57 @@
+"""Finding the in-contact phase: the free-space approach never reaches the means."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from learner import Demonstration, LearningError, SegmentationConfig, contact_phase, learn
+from learner.segmentation import hysteresis_mask
+from learner.single import demo_features
+
+
+def test_hysteresis_needs_on_to_enter_and_off_to_leave():
+    f = np.array([0.5, 2.5, 1.5, 1.2, 0.8, 1.5, 2.1, 0.1])
+    np.testing.assert_array_equal(hysteresis_mask(f, on=2.0, off=1.0),
+                                  [0, 1, 1, 1, 0, 0, 1, 0])
+
+
+def test_detected_phase_matches_truth(valley_direct):
+    for d in valley_direct:
+        truth = np.flatnonzero(d.channels["contact_truth"])
+        phase = contact_phase(d)
+        assert abs(phase.start - truth[0]) <= 1
+        assert phase.stop == truth[-1] + 1
+
+
+def test_approach_does_not_leak_into_the_means(valley_direct):
+    """A fast sideways approach in free space leaves v̄ and f̄ unchanged."""
+    d = valley_direct[0]
+    start = contact_phase(d).start
+    x = d.x.copy()
+    x[:start] += np.linspace(0.5, 0.0, start)[:, None] * [1.0, 1.0, 0.0]
+    wild = Demonstration(d.t, x, d.f, name="wild")
+    a, b = demo_features(d), demo_features(wild)
+    np.testing.assert_allclose(a.v_mean, b.v_mean)
+    np.testing.assert_allclose(a.f_mean, b.f_mean)
+
+
+def test_file_contact_mask_is_used_when_given(valley_direct):
+    d = valley_direct[0]
+    mask = np.zeros(d.n_samples, bool)
+    mask[60:90] = True
+    masked = Demonstration(d.t, d.x, d.f, contact=mask)
+    assert contact_phase(masked) == slice(60, 90)
+    assert contact_phase(masked, SegmentationConfig(use_file_mask=False)) != slice(60, 90)
+
+
+def test_no_contact_phase_is_a_clear_error():
+    t = np.arange(50) * 0.01
+    d = Demonstration(t, np.zeros((50, 3)), np.full((50, 3), 0.1), name="air")
+    with pytest.raises(LearningError, match="air: no in-contact phase"):
+        learn([d])
+
+
+def test_threshold_is_configurable(valley_direct):
+    with pytest.raises(LearningError, match="no in-contact phase"):
+        learn(valley_direct[:1], force_threshold=1000.0)
