@@ -23,10 +23,10 @@ Errata and choices (see docs/method.md):
 
 - N = 1: no covariance exists. The one v_c is the one compliant axis (the paper: one
   demonstration identifies one axis); d = v_f / |v_f| for both estimators.
-- N = 2, or a centred Σ_c with no spread (identical demonstrations): the centred covariance has
-  rank N - 1 and could never show the two axes that two non-parallel demonstrations span, so the
-  uncentred second moment 1/N Σ v_c v_cᵀ is used for the axes instead. The same fallback applies to
-  ``paper``'s Σ_f when it has no spread.
+- N = 2, or a centred covariance with no spread (identical demonstrations): the centred
+  covariance has rank N - 1 and could never show the two axes that two non-parallel
+  demonstrations span, so the uncentred second moment 1/N Σ v vᵀ is decomposed instead, for Σ_c
+  and Σ_f alike (``PCA.centred`` is False).
 - θ with λ_c,2 = 0 is infinite (one axis).
 - No compliant motion at all (the rms of |v_c| below ``min_compliance_ratio`` times the rms of
   |v̄|): zero compliant axes, stiff in every direction.
