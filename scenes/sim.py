@@ -1,0 +1,236 @@
+"""The stepping simulator: one object owns MjData; a controller is plugged in and called every step.
+
+The studio calls :meth:`Simulator.step` from its loop (real time), the run-to-completion helpers
+(:mod:`scenes.replay`, :mod:`scenes.teacher`) call it in a tight loop. A controller is any object
+with ``reset(sim)`` and ``compute(sim)``; ``compute`` writes ``sim.data.ctrl`` (joint torques
+[N·m]) from the state it reads (through ``sim.kin``, pinocchio, as a real robot controller would).
+
+Sensor convention (see :mod:`learner.demonstration`): MuJoCo's force sensor on site ``ft`` gives
+the force the sensor body exerts on the tool, in the site frame. The tool's equation of motion is
+``f_sensor + f_env_on_tool + m g = m a``; with ``a ≈ 0`` the force the tool exerts on the
+environment is ``f = -f_env_on_tool = R_site f_sensor + m_tool g`` (tared: the tool weight is
+removed). Pushing down into a funnel gives ``f_z < 0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import mujoco
+import numpy as np
+
+from learner.demonstration import Demonstration
+from learner.errors import ComplyError
+
+from .frames import mat_to_quat_wxyz
+from .kinematics import Kinematics
+from .robot import HOME_Q, N_JOINTS
+from .world import RECORD_HZ, World
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+_BAD_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
+                 mujoco.mjtWarning.mjWARN_BADQVEL)
+MAX_TIP_SPEED = 5.0  # [m/s] above this the simulation is called unstable
+
+
+class SimulationUnstable(ComplyError):
+    """The physics blew up (NaN, MuJoCo warning, runaway speed); the run was stopped."""
+
+
+class Controller(Protocol):
+    def reset(self, sim: "Simulator") -> None: ...
+    def compute(self, sim: "Simulator") -> None: ...
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One tool-fixture contact, world frame: point [m], normal (unit, from fixture to tool),
+    force [N] the fixture exerts on the tool."""
+
+    position: np.ndarray
+    normal: np.ndarray
+    force: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class SimState:
+    """A snapshot for drawing and recording, all world frame."""
+
+    t: float  # [s]
+    tip_position: np.ndarray  # (3,) [m]
+    tip_quat_wxyz: np.ndarray  # (4,)
+    tip_velocity: np.ndarray  # (3,) [m/s]
+    force: np.ndarray  # (3,) [N] tool on environment, tared (the learner's f)
+    torque: np.ndarray  # (3,) [N·m] sensor torque, world axes
+    spring_force: np.ndarray  # (3,) [N] the controller's Cartesian force (spring or impedance)
+    anchor: np.ndarray  # (3,) [m] the spring anchor or the impedance target x*
+    in_contact: bool
+    q: np.ndarray  # (7,) [rad]
+
+
+class Simulator:
+    """Owns ``data`` (MjData) for ``world``; ``step()`` runs controller + physics."""
+
+    def __init__(self, world: World, controller: Controller | None = None, q=None):
+        self.world = world
+        self.model = world.model
+        self.data = world.new_data()
+        self.kin = Kinematics(world.pin_model, world.ids.pin_tip_frame)
+        self.controller = controller
+        self._record: dict[str, list] | None = None
+        self._steps_per_sample = max(1, int(round(1.0 / (RECORD_HZ * self.model.opt.timestep))))
+        self._step_count = 0
+        self.reset(q)
+
+    # ---- lifecycle -------------------------------------------------------------------------
+    def reset(self, q=None) -> None:
+        """Arm at rest at ``q`` (7,) [rad] (default: home), time 0, controller reset."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:N_JOINTS] = HOME_Q if q is None else np.asarray(q, dtype=float)
+        mujoco.mj_forward(self.model, self.data)
+        self._step_count = 0
+        if self.controller is not None:
+            self.controller.reset(self)
+
+    def set_controller(self, controller: Controller | None) -> None:
+        self.controller = controller
+        if controller is not None:
+            controller.reset(self)
+
+    @property
+    def t(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def dt(self) -> float:
+        return float(self.model.opt.timestep)
+
+    @property
+    def control_period(self) -> float:
+        """[s] between 100 Hz ticks (recording, x* updates)."""
+        return self._steps_per_sample * self.dt
+
+    @property
+    def control_tick(self) -> bool:
+        """True on the physics steps where a 100 Hz update is due (x* of Eq. 12, recording)."""
+        return self._step_count % self._steps_per_sample == 0
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` physics steps; raises :class:`SimulationUnstable` on a blow-up."""
+        d, m = self.data, self.model
+        for _ in range(n):
+            if self.controller is not None:
+                self.controller.compute(self)
+            if self._record is not None and self.control_tick:
+                self._sample()
+            mujoco.mj_step(m, d)
+            self._step_count += 1
+        self.check_stable()
+
+    def check_stable(self) -> None:
+        d = self.data
+        for w in _BAD_WARNINGS:
+            if d.warning[w].number > 0:
+                raise SimulationUnstable(
+                    f"simulation unstable at t = {d.time:.3f} s ({mujoco.mjtWarning(w).name}); "
+                    f"stopped")
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            raise SimulationUnstable(f"simulation unstable at t = {d.time:.3f} s (NaN); stopped")
+        if np.linalg.norm(self.tip_velocity()) > MAX_TIP_SPEED:
+            raise SimulationUnstable(
+                f"simulation unstable at t = {d.time:.3f} s (tool tip faster than "
+                f"{MAX_TIP_SPEED} m/s); stopped")
+
+    # ---- readings (MuJoCo truth, world frame) -----------------------------------------------
+    @property
+    def q(self) -> np.ndarray:
+        return self.data.qpos[:N_JOINTS].copy()
+
+    def tip_position(self) -> np.ndarray:
+        return self.data.site_xpos[self.world.ids.tip_site].copy()
+
+    def tip_rotation(self) -> np.ndarray:
+        return self.data.site_xmat[self.world.ids.tip_site].reshape(3, 3).copy()
+
+    def tip_velocity(self) -> np.ndarray:
+        v = np.empty(6)
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE,
+                                 self.world.ids.tip_site, v, 0)
+        return v[3:].copy()
+
+    def sensor_wrench(self) -> tuple[np.ndarray, np.ndarray]:
+        """Tared force (3,) [N] the tool exerts on the environment and sensor torque (3,) [N·m],
+        both world frame (module docstring)."""
+        ids, d = self.world.ids, self.data
+        R = d.site_xmat[ids.ft_site].reshape(3, 3)
+        f = R @ d.sensordata[ids.force_adr:ids.force_adr + 3] + self.world.tool_mass * GRAVITY
+        torque = R @ d.sensordata[ids.torque_adr:ids.torque_adr + 3]
+        return f, torque
+
+    def contacts(self) -> list[Contact]:
+        """Tool-fixture contacts with their forces (world frame)."""
+        ids, d, m = self.world.ids, self.data, self.model
+        out, buf = [], np.empty(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if g1 in ids.tool_geoms and g2 in ids.fixture_geoms:
+                sign = -1.0  # frame normal points from geom1 (tool) to geom2 (fixture)
+            elif g2 in ids.tool_geoms and g1 in ids.fixture_geoms:
+                sign = 1.0
+            else:
+                continue
+            mujoco.mj_contactForce(m, d, i, buf)
+            frame = c.frame.reshape(3, 3)
+            f_world = frame.T @ buf[:3]  # the force geom1 exerts on geom2 (normal: 1 -> 2)
+            f_on_tool = f_world if g2 in ids.tool_geoms else -f_world
+            out.append(Contact(c.pos.copy(), sign * frame[0].copy(), f_on_tool))
+        return out
+
+    def in_contact(self) -> bool:
+        ids, d = self.world.ids, self.data
+        for i in range(d.ncon):
+            g1, g2 = int(d.contact[i].geom1), int(d.contact[i].geom2)
+            if (g1 in ids.tool_geoms and g2 in ids.fixture_geoms) or (
+                    g2 in ids.tool_geoms and g1 in ids.fixture_geoms):
+                return True
+        return False
+
+    def contact_force(self) -> np.ndarray:
+        """Sum (3,) [N] of the fixture's contact forces on the tool."""
+        cs = self.contacts()
+        return np.sum([c.force for c in cs], axis=0) if cs else np.zeros(3)
+
+    def state(self) -> SimState:
+        f, torque = self.sensor_wrench()
+        ctrl = self.controller
+        spring = getattr(ctrl, "cartesian_force", np.zeros(3))
+        anchor = getattr(ctrl, "anchor", self.tip_position())
+        return SimState(self.t, self.tip_position(), mat_to_quat_wxyz(self.tip_rotation()),
+                        self.tip_velocity(), f, torque, np.array(spring, dtype=float),
+                        np.array(anchor, dtype=float), self.in_contact(), self.q)
+
+    # ---- recording at 100 Hz ----------------------------------------------------------------
+    def start_recording(self) -> None:
+        self._record = {k: [] for k in ("t", "x", "f", "contact", "spring_force", "anchor", "q",
+                                        "quat_tool", "torque")}
+
+    def _sample(self) -> None:
+        s = self.state()
+        r = self._record
+        for key, value in (("t", s.t), ("x", s.tip_position), ("f", s.force),
+                           ("contact", s.in_contact), ("spring_force", s.spring_force),
+                           ("anchor", s.anchor), ("q", s.q), ("quat_tool", s.tip_quat_wxyz),
+                           ("torque", s.torque)):
+            r[key].append(value)
+
+    def stop_recording(self, name: str = "", meta: dict | None = None) -> Demonstration:
+        """The samples since :meth:`start_recording` as a :class:`Demonstration`."""
+        r, self._record = self._record, None
+        if r is None or len(r["t"]) < 2:
+            raise ComplyError("recording: fewer than 2 samples were recorded")
+        channels = {k: np.array(r[k]) for k in ("spring_force", "anchor", "q", "quat_tool",
+                                                 "torque")}
+        return Demonstration(np.array(r["t"]), np.array(r["x"]), np.array(r["f"]),
+                             np.array(r["contact"], dtype=bool), channels, name, meta or {})
