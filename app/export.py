@@ -29,7 +29,7 @@ SPEC_NAME = "spec.json"
 RRD_NAME = "recording.rrd"
 
 
-def export_zip(scene: str, demos, spec=None, replays=(), meta=None, contacts=None,
+def export_zip(scene: dict, demos, kept=None, spec=None, replays=(), meta=None, contacts=None,
                origin=(0.0, 0.0, 0.0)) -> bytes:
     """The zip's bytes: session files at the root, ``spec.json`` and ``recording.rrd`` beside."""
     from learner.session import save_session
@@ -37,8 +37,9 @@ def export_zip(scene: str, demos, spec=None, replays=(), meta=None, contacts=Non
 
     with tempfile.TemporaryDirectory(prefix="comply-export-") as tmp:
         root = Path(tmp) / "session"
-        save_session(root, scene, list(demos), specs=[spec] if spec is not None else None,
-                     meta=dict(meta or {}))
+        save_session(root, dict(scene), list(demos),
+                     specs={"studio": spec} if spec is not None else None,
+                     meta=dict(meta or {}), kept=kept)
         if spec is not None:
             save_spec(spec, root / SPEC_NAME)
         recording.write_rrd(root / RRD_NAME, list(demos), contacts=contacts, replays=replays,

@@ -13,6 +13,8 @@ class WorldGui:
 
     status: viser.GuiMarkdownHandle
     scene: viser.GuiDropdownHandle
+    friction: viser.GuiSliderHandle
+    tilt: viser.GuiSliderHandle
     paused: viser.GuiCheckboxHandle
     step: viser.GuiButtonHandle
     reset: viser.GuiButtonHandle
@@ -24,12 +26,16 @@ def build_world_gui(gui: viser.GuiApi, scene_names: tuple[str, ...], scene: str)
     with gui.add_folder("World"):
         scene_dd = gui.add_dropdown("Scene", options=scene_names, initial_value=scene,
                                     hint="The fixture to teach on; changing it resets the arm.")
+        friction = gui.add_slider("Friction μ", min=0.0, max=1.0, step=0.05, initial_value=0.25,
+                                  hint="Tool-fixture friction (Eq. 13: slides while tan α > μ).")
+        tilt = gui.add_slider("Funnel tilt [°]", min=-30.0, max=30.0, step=1.0,
+                              initial_value=0.0, hint="Funnels only: tilt sideways about x.")
         paused = gui.add_checkbox("Pause physics", initial_value=False)
         step = gui.add_button("Step", hint="Advance the paused physics by one step.",
                               icon=viser.Icon.PLAYER_TRACK_NEXT)
         reset = gui.add_button("Reset arm", icon=viser.Icon.REFRESH)
         readouts = gui.add_markdown(format_readouts(None))
-    return WorldGui(status, scene_dd, paused, step, reset, readouts)
+    return WorldGui(status, scene_dd, friction, tilt, paused, step, reset, readouts)
 
 
 def format_readouts(r) -> str:

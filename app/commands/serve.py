@@ -1,0 +1,41 @@
+"""``comply serve``: the studio in the browser (what ``comply`` with no arguments runs)."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "serve", help="start the teaching studio in the browser (the default command)",
+        description="Start the studio on loopback and print its URL. Open it in a browser.")
+    p.add_argument("--scene", default=None,
+                   help="scene to open (default: funnel; see `comply scenes`)")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="interface to listen on (default 127.0.0.1: this machine only)")
+    p.add_argument("--port", type=int, default=8080,
+                   help="port (default 8080; a busy port moves to the next free one; 0: any)")
+    p.add_argument("--sessions", default="sessions",
+                   help="folder for saved and autosaved sessions (default ./sessions)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from scenes.registry import scene_info
+
+    from app.simlink import DEFAULT_SCENE
+    from app.studio import Studio
+
+    scene = args.scene or DEFAULT_SCENE
+    scene_info(scene)  # an unknown scene: one line, exit 2
+    studio = Studio(scene=scene, host=args.host, port=args.port, sessions_dir=args.sessions)
+    print(f"Comply studio: {studio.url}  (Ctrl-C to stop)", flush=True)
+    try:
+        while True:
+            time.sleep(1.0)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        studio.stop()
+    return 0

@@ -1,0 +1,75 @@
+"""Drawing a learned spec in the world: direction, compliant axes, per-demo v_f/v_c, Σ ellipsoids,
+stiffness.
+
+Display scales: velocities are drawn at ``S_VEL`` metres per m/s (0.05 m/s -> 0.1 m); Σ
+ellipsoids have half sizes 2σ (2·sqrt(λ)) in the same scale, centred at origin + S_VEL·μ; the
+stiffness is drawn as arrows along the columns of R (Eq. 9) with length ∝ the diagonal of V
+(Eq. 10-11): a compliant axis has no arrow.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import viser
+
+from .overlays import BLUE, CYAN, GREEN, ORANGE, PURPLE, RED, ArrowSet, Ellipsoid
+
+S_VEL = 2.0  # [m per m/s]
+DIRECTION_LENGTH_M = 0.12
+AXIS_LENGTH_M = 0.07
+STIFF_LENGTH_M = 0.05
+
+
+class LearnView:
+    """Every overlay of a learned spec, under ``/learned``."""
+
+    def __init__(self, scene: viser.SceneApi):
+        self.direction = ArrowSet(scene, "/learned/direction", RED, shaft_radius=0.004)
+        self.axes = ArrowSet(scene, "/learned/compliant_axes", GREEN, shaft_radius=0.0025)
+        self.stiffness = ArrowSet(scene, "/learned/stiffness", PURPLE, shaft_radius=0.0025)
+        self.v_f = ArrowSet(scene, "/learned/v_f", ORANGE, shaft_radius=0.0015)
+        self.v_c = ArrowSet(scene, "/learned/v_c", CYAN, shaft_radius=0.0015)
+        self.sigma_f = Ellipsoid(scene, "/learned/sigma_f", ORANGE, opacity=0.3)
+        self.sigma_c = Ellipsoid(scene, "/learned/sigma_c", BLUE, opacity=0.3)
+
+    def show(self, spec, origin: np.ndarray, demo_starts: np.ndarray | None = None,
+             demo_arrows: bool = True, ellipsoids: bool = True) -> None:
+        """Draw ``spec`` at ``origin`` (3,); per-demo arrows start at ``demo_starts`` (N, 3)."""
+        o = np.asarray(origin, dtype=float)
+        d = np.asarray(spec.direction, dtype=float)
+        self.direction.set(o[None] - DIRECTION_LENGTH_M * d[None], DIRECTION_LENGTH_M * d[None])
+        axes = np.asarray(spec.compliant_axes, dtype=float).reshape(-1, 3)
+        if axes.shape[0]:  # double-headed: two arrows out of the origin
+            both = np.concatenate([axes, -axes]) * AXIS_LENGTH_M
+            self.axes.set(np.repeat(o[None], len(both), 0), both)
+        else:
+            self.axes.hide()
+        R = np.asarray(spec.rotation, dtype=float)
+        K = np.asarray(spec.stiffness, dtype=float)
+        v_diag = np.einsum("ij,jk,ki->i", R.T, K, R) / max(float(spec.k), 1e-9)  # diag(Rᵀ K R)/k
+        vecs = (R * (v_diag * STIFF_LENGTH_M)[None, :]).T  # (3, 3) rows
+        self.stiffness.set(np.repeat(o[None], 3, 0), vecs)
+        v_f = np.asarray(spec.v_f, dtype=float).reshape(-1, 3)
+        v_c = np.asarray(spec.v_c, dtype=float).reshape(-1, 3)
+        if demo_arrows and demo_starts is not None and len(demo_starts) == len(v_f):
+            self.v_f.set(demo_starts, S_VEL * v_f)
+            self.v_c.set(demo_starts, S_VEL * v_c)
+        else:
+            self.v_f.hide()
+            self.v_c.hide()
+        if ellipsoids and len(v_f) >= 2:
+            for ell, W, lam, mu in ((self.sigma_f, spec.eigenvectors_direction,
+                                     spec.eigenvalues_direction, spec.mean_vf),
+                                    (self.sigma_c, spec.eigenvectors_compliant,
+                                     spec.eigenvalues_compliant, spec.mean_vc)):
+                half = 2.0 * S_VEL * np.sqrt(np.maximum(np.asarray(lam, float), 0.0))
+                ell.set(o + S_VEL * np.asarray(mu, float), np.asarray(W, float),
+                        np.maximum(half, 0.002))
+        else:
+            self.sigma_f.hide()
+            self.sigma_c.hide()
+
+    def hide(self) -> None:
+        for part in (self.direction, self.axes, self.stiffness, self.v_f, self.v_c, self.sigma_f,
+                     self.sigma_c):
+            part.hide()

@@ -1,0 +1,75 @@
+"""A screenshot of the studio in headless Chromium: ``python -m app.screenshot static/studio.png``.
+
+By default the studio is shown after a learn: it loads the shipped example session of the funnel
+(or, when none is shipped, teaches a few demonstrations with the scripted hand), learns, and
+shoots the page with θ and the learned arrows on screen. ``--plain`` shoots the studio as it
+opens. Runs the studio on a free loopback port and stops it afterwards.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from .browser import browser_page, chromium_available, wait_for
+
+
+def scripted_demos(studio, n: int = 4) -> None:
+    """Teach ``n`` demonstrations by moving the hand along a scripted path (through the loop)."""
+    from .autoteach import teach_demo
+
+    for i in range(n):
+        teach_demo(studio, i, n)
+
+
+def prepare_learned(studio) -> None:
+    from . import sessions_io
+
+    labels = sessions_io.listed_sessions(studio)
+    example = next((lab for lab in labels if "funnel" in lab and "tilt" not in lab), None)
+    if example is not None:
+        studio.gui.sessions.saved.value = example
+        studio._put("load")
+    else:
+        scripted_demos(studio)
+    studio._put("learn")
+    wait_for(lambda: studio.spec is not None, 60.0, what="the studio to learn")
+
+
+def main(argv: list[str] | None = None) -> int:
+    from .studio import Studio
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("out", nargs="?", default="static/studio.png")
+    p.add_argument("--plain", action="store_true", help="the studio as it opens, before a learn")
+    p.add_argument("--tab", default="Learn", help="control-panel tab to show (default Learn)")
+    p.add_argument("--width", type=int, default=1400)
+    p.add_argument("--height", type=int, default=900)
+    args = p.parse_args(argv)
+    if not chromium_available():
+        print("screenshot: /usr/bin/chromium is missing (apt-get install -y chromium)",
+              file=sys.stderr)
+        return 2
+    with tempfile.TemporaryDirectory() as tmp:
+        studio = Studio(port=0, sessions_dir=Path(tmp))
+        try:
+            with browser_page(studio.url, args.width, args.height) as page:
+                page.get_by_text("Comply").first.wait_for(timeout=60_000)
+                if not args.plain:
+                    prepare_learned(studio)
+                    page.get_by_role("tab", name=args.tab).click()
+                    page.get_by_text("θ =").first.wait_for(timeout=30_000)
+                time.sleep(4.0)  # the scene fades in; let SwiftShader draw the final state
+                Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+                page.screenshot(path=args.out)
+        finally:
+            studio.stop()
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
