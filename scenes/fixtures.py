@@ -85,19 +85,16 @@ def build_funnel(body, g, friction):
 
 
 def build_groove(body, g, friction):
-    """A slot along x with 45° chamfers and flat tops on both sides."""
-    sw, cw, depth, half_len = (g["slot_half_width"], g["chamfer_half_width"], g["slot_depth"],
-                               g["length"] / 2)
-    top = depth + cw - sw
+    """A V-groove along x: two plates at ``wall_angle_deg`` to the horizontal."""
+    hw, half_len = g["half_width"], g["length"] / 2
+    top = hw * np.tan(np.deg2rad(g["wall_angle_deg"]))
     for sign, s in ((1, "pos"), (-1, "neg")):
-        w = np.array([-sign * 1.0, 0, 0])  # width along x; solid away from the slot
-        _panel(body, f"groove_slot_{s}", [0, sign * sw, 0], [0, sign * sw, depth], w, half_len,
-               friction, extend=(0.004, 0.0))
-        _panel(body, f"groove_chamfer_{s}", [0, sign * sw, depth], [0, sign * cw, top], w,
-               half_len, friction, extend=(0.002, 0.0))
-        _panel(body, f"groove_top_{s}", [0, sign * cw, top], [0, sign * (cw + 0.03), top], w,
+        w = np.array([-sign * 1.0, 0, 0])  # width along x; solid below the plate
+        _panel(body, f"groove_wall_{s}", [0, 0, 0], [0, sign * hw, top], w, half_len, friction,
+               extend=(0.006, 0.0))
+        _panel(body, f"groove_top_{s}", [0, sign * hw, top], [0, sign * (hw + 0.03), top], w,
                half_len, friction)
-    _slab(body, "groove_base", half_len, cw + 0.03, g["base"], friction)
+    _slab(body, "groove_base", half_len, hw + 0.03, g["base"], friction)
 
 
 def build_hole(body, g, friction):

@@ -174,11 +174,10 @@ class SceneInfo:
 
 
 # ---- geometry of each fixture (local frame: origin on the table, z up) ----------------------
-VALLEY = dict(half_width=0.07, length=0.24, base=0.01)  # 45° plates, bottom line along y
+VALLEY = dict(half_width=0.07, length=0.30, base=0.01)  # 45° plates, bottom line along y
 FUNNEL = dict(rim_radius=0.06, bottom_radius=0.006, base=0.01, half_angle_deg=45.0)
-GROOVE = dict(chamfer_half_width=0.04, slot_half_width=0.007, slot_depth=0.015,
-              length=0.24, base=0.01)  # along x
-HOLE = dict(chamfer_radius=0.035, hole_radius=0.008, hole_depth=0.02, base=0.01)
+GROOVE = dict(half_width=0.035, wall_angle_deg=60.0, length=0.24, base=0.01)  # V along x
+HOLE = dict(chamfer_radius=0.03, hole_radius=0.0056, hole_depth=0.015, base=0.01)
 
 
 def _valley(name: str, friction: float, **_) -> SceneInfo:
@@ -210,13 +209,14 @@ def _funnel(name: str, friction: float, tilt_deg: float = 0.0, **_) -> SceneInfo
 
 def _groove(name: str, friction: float, **_) -> SceneInfo:
     g = GROOVE
-    bottom = FIXTURE_ORIGIN + [0, 0, g["base"]]
-    goal = bottom + [0, 0, TIP_RADIUS]
-    top = bottom + [0, 0, g["slot_depth"] + g["chamfer_half_width"] - g["slot_half_width"]]
+    a = np.deg2rad(g["wall_angle_deg"])
+    apex = FIXTURE_ORIGIN + [0, 0, g["base"]]
+    goal = apex + [0, 0, TIP_RADIUS / np.cos(a)]  # a ball in a V of walls at a to horizontal
+    top = apex + [0, 0, g["half_width"] * np.tan(a)]
     region = StartRegion(top, np.array([0, 0, 1.0]), np.array([0, 1.0, 0]),
-                         g["chamfer_half_width"] - 0.008, g["length"] / 2 - 0.05, "box")
-    return SceneInfo(name, "Chamfered groove along x (one compliant axis)", "groove", goal,
-                     np.array([0, 0, -1.0]), 1, region, 45.0, friction,
+                         g["half_width"] - 0.008, g["length"] / 2 - 0.05, "box")
+    return SceneInfo(name, "V-groove along x, 60° walls (one compliant axis)", "groove", goal,
+                     np.array([0, 0, -1.0]), 1, region, g["wall_angle_deg"], friction,
                      goal_axis=np.array([1.0, 0, 0]), goal_half_length=g["length"] / 2 - 0.03,
                      geometry=dict(g))
 
@@ -228,7 +228,7 @@ def _hole(name: str, friction: float, **_) -> SceneInfo:
     rim = floor + [0, 0, g["hole_depth"] + g["chamfer_radius"] - g["hole_radius"]]
     region = StartRegion(rim, np.array([0, 0, 1.0]), np.array([1.0, 0, 0]),
                          g["chamfer_radius"] - 0.008, 0.0, "disk")
-    return SceneInfo(name, "Chamfered hole (peg-in-hole)", "hole", goal, np.array([0, 0, -1.0]),
+    return SceneInfo(name, "Chamfered hole, 0.6 mm clearance (peg-in-hole)", "hole", goal, np.array([0, 0, -1.0]),
                      2, region, 45.0, friction, opening_center=rim,
                      opening_radius=g["chamfer_radius"], geometry=dict(g))
 

@@ -81,6 +81,7 @@ class Simulator:
         self._record: dict[str, list] | None = None
         self._steps_per_sample = max(1, int(round(1.0 / (RECORD_HZ * self.model.opt.timestep))))
         self._step_count = 0
+        self._touched = False
         self.reset(q)
 
     # ---- lifecycle -------------------------------------------------------------------------
@@ -124,7 +125,12 @@ class Simulator:
                 self.controller.compute(self)
             if self._record is not None and self.control_tick:
                 self._sample()
+                self._touched = False
             mujoco.mj_step(m, d)
+            # only the tool collides (arm geoms have contype 0, fixtures are static), so any
+            # contact is a tool-fixture contact; sliding contacts can drop out for a single
+            # 1 ms step, so the 100 Hz flag means "touched during this 10 ms window"
+            self._touched = self._touched or d.ncon > 0
             self._step_count += 1
         self.check_stable()
 
@@ -220,7 +226,7 @@ class Simulator:
         s = self.state()
         r = self._record
         for key, value in (("t", s.t), ("x", s.tip_position), ("f", s.force),
-                           ("contact", s.in_contact), ("spring_force", s.spring_force),
+                           ("contact", s.in_contact or self._touched), ("spring_force", s.spring_force),
                            ("anchor", s.anchor), ("q", s.q), ("quat_tool", s.tip_quat_wxyz),
                            ("torque", s.torque)):
             r[key].append(value)

@@ -1,0 +1,151 @@
+"""The scripted teacher: moves the spring anchor as an operator's hand would.
+
+A demonstration, every 10 ms (100 Hz):
+
+1. **start** from a point of the scene's start region (``side`` +1/-1 picks a side of a valley or a
+   half of a funnel's opening), the arm at rest there;
+2. **approach and push**: the hand pushes along ``u``, the expected direction tilted by a random
+   angle (``noise_deg``, the teacher's error in force direction, mean of |tilt| ≈ noise_deg) that
+   also wanders slowly (a random walk of ±noise_deg/3). The hand advances along ``u`` at a speed
+   ``v`` (0.025-0.05 m/s, ±20 % jitter) but never leads the tip by more than ``F_push / k`` along
+   ``u`` (F_push 8-14 N): an operator pushes with a force, not into the table. Across ``u`` the
+   hand follows the tool (time constant 30 ms), as a hand holding a sliding tool does;
+   Once the tool touches (|f| > 1 N) the hand keeps at least F_push/2 of pressure;
+3. ``style="indirect"`` adds a drift across the fixture (along the valley, around a funnel) of
+   0.6-0.9 × the push speed from the touch until the tip is at the goal, toward and past the
+   middle of the fixture, as in the paper's indirect valley trajectories;
+4. **stop** once the tip has been within the goal tolerance and still for 0.3 s (or at 8 s).
+
+The recording (100 Hz) holds t, x, f (tared sensor, world), contact flags and the channels
+``spring_force``, ``anchor``, ``q``, ``quat_tool``, ``torque``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from learner.demonstration import Demonstration
+
+from .replay import place_at_start
+from .sim import Simulator
+from .teaching import SpringController, SpringParams
+from .world import World
+
+MAX_DEMO_TIME = 8.0  # [s]
+HOLD_TIME = 0.3  # [s]
+FOLLOW_TAU = 0.03  # [s] the hand follows the tool across the push direction
+TOUCH_FORCE = 1.0  # [N] the operator feels the contact
+RAMP_SPEED = 0.2  # [m/s] how fast the hand builds up pressure after the touch
+
+
+def _tilt(u: np.ndarray, angle_rad: float, azimuth: float) -> np.ndarray:
+    """``u`` tilted by ``angle_rad`` toward azimuth ``azimuth`` [rad] around it."""
+    a = np.cross(u, [1.0, 0, 0])
+    if np.linalg.norm(a) < 1e-6:
+        a = np.cross(u, [0, 1.0, 0])
+    a /= np.linalg.norm(a)
+    b = np.cross(u, a)
+    w = np.cos(azimuth) * a + np.sin(azimuth) * b
+    return np.cos(angle_rad) * u + np.sin(angle_rad) * w
+
+
+def sample_start(info, rng: np.random.Generator, side: int | None = None,
+                 azimuth: float | None = None) -> np.ndarray:
+    """A valid start (3,) [m]; for round openings ``azimuth`` [rad] (about the opening's axis,
+    from its ``u_dir``) fixes the side of the opening the start lies over."""
+    region = info.start_region
+    if region.shape != "disk" or azimuth is None:
+        return info.sample_starts(rng, 1, valid=True, side=side)[0]
+    r = region.half_u * rng.uniform(0.45, 0.85)
+    h = rng.uniform(*region.height)
+    return (region.center + r * (np.cos(azimuth) * region.u_dir + np.sin(azimuth) * region.v_dir)
+            + h * region.axis)
+
+
+def scripted_demonstration(world: World, rng: np.random.Generator, noise_deg: float = 6.0,
+                           side: int | None = None, style: str = "direct", start=None,
+                           name: str = "", spring: SpringParams = SpringParams(),
+                           azimuth: float | None = None) -> Demonstration:
+    """One demonstration of ``world``'s scene by the scripted teacher (module docstring).
+
+    ``side`` (+1/-1) picks the side of the start region (valleys, grooves); ``azimuth`` [rad]
+    places the start over one part of a round opening; ``start`` (3,) [m] overrides both."""
+    if style not in ("direct", "indirect"):
+        raise ValueError(f"style: expected 'direct' or 'indirect', got {style!r}")
+    info = world.scene
+    region = info.start_region
+    if start is None:
+        start = sample_start(info, rng, side=side, azimuth=azimuth)
+    if side is None:
+        side = 1 if (np.asarray(start) - region.center) @ region.u_dir >= 0 else -1
+    ctrl = SpringController(spring)
+    sim = Simulator(world)
+    place_at_start(sim, start)
+    sim.set_controller(ctrl)
+
+    d = info.expected_direction
+    tilt = np.deg2rad(abs(rng.normal(0.0, noise_deg)))
+    azimuth = rng.uniform(0, 2 * np.pi)
+    speed = rng.uniform(0.025, 0.05)  # [m/s]
+    f_push = rng.uniform(8.0, 14.0)  # [N]
+    drift = np.zeros(3)
+    if style == "indirect":  # drift along the fixture, toward and past its middle
+        v0 = (np.asarray(start) - region.center) @ region.v_dir
+        sign = -np.sign(v0) if abs(v0) > 1e-3 else rng.choice((-1.0, 1.0))
+        drift = sign * rng.uniform(0.6, 0.9) * region.v_dir
+    dt = sim.control_period
+    n_tick = int(round(dt / sim.dt))
+    wander = np.zeros(2)
+    anchor = sim.tip_position()
+    ctrl.set_anchor(anchor)
+    held = 0.0
+    touched = arrived = False
+    sim.start_recording()
+    while sim.t < MAX_DEMO_TIME:
+        x = sim.tip_position()
+        wander = np.clip(wander + rng.normal(0, np.deg2rad(noise_deg) / 10, 2),
+                         -np.deg2rad(noise_deg) / 3, np.deg2rad(noise_deg) / 3)
+        u = _tilt(d, tilt, azimuth)
+        u = _tilt(u, np.linalg.norm(wander), np.arctan2(wander[1], wander[0]))
+        arrived = arrived or info.goal_distance(x) < info.tolerance  # latched: drift stops
+        push_dir = u + (1.0 if touched and not arrived else 0.0) * drift
+        push_dir /= np.linalg.norm(push_dir)
+        v = speed * (1.0 + rng.uniform(-0.2, 0.2))
+        touched = touched or np.linalg.norm(sim.sensor_wrench()[0]) > TOUCH_FORCE
+        # along push_dir: advance at v; once touched keep at least F_push/2 of pressure (ramped
+        # up at RAMP_SPEED); never lead the tip by more than F_push / k
+        lead = (anchor - x) @ push_dir
+        step = v * dt
+        if touched:
+            step = max(step, min(RAMP_SPEED * dt, 0.5 * f_push / spring.k - lead))
+        step = min(step, max(0.0, f_push / spring.k - lead))
+        across = (anchor - x) - lead * push_dir
+        anchor = anchor + step * push_dir - (dt / FOLLOW_TAU) * across
+        ctrl.set_anchor(anchor)
+        sim.step(n_tick)
+        near = info.goal_distance(sim.tip_position()) < info.tolerance
+        still = np.linalg.norm(sim.tip_velocity()) < 0.005
+        held = held + dt if (near and still) else 0.0
+        if held >= HOLD_TIME:
+            break
+    meta = {"scene": info.name, "params": info.params, "side": int(side), "style": style,
+            "noise_deg": float(noise_deg), "speed": float(speed), "push_force": float(f_push),
+            "start": np.asarray(start, dtype=float).tolist(), "teacher": "scripted",
+            "reached_goal": bool(held >= HOLD_TIME)}
+    return sim.stop_recording(name=name, meta=meta)
+
+
+def scripted_batch(world: World, n: int, seed: int = 0, style: str = "direct",
+                   noise_deg: float = 6.0) -> list[Demonstration]:
+    """``n`` demonstrations with sides alternating +1, -1, ... (a batch of 4 holds 2 of each)."""
+    rng = np.random.default_rng(seed)
+    round_opening = world.scene.start_region.shape == "disk"
+    demos = []
+    for i in range(n):
+        side = 1 if i % 2 == 0 else -1
+        # round openings: starts spread around the rim, a quarter turn apart (+ jitter)
+        azimuth = (i * np.pi / 2 + rng.uniform(-0.4, 0.4)) if round_opening else None
+        demos.append(scripted_demonstration(
+            world, rng, noise_deg, side=None if round_opening else side, style=style,
+            azimuth=azimuth, name=f"{world.scene.name}-{style}-{i:02d}"))
+    return demos
