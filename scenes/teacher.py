@@ -149,3 +149,24 @@ def scripted_batch(world: World, n: int, seed: int = 0, style: str = "direct",
             world, rng, noise_deg, side=None if round_opening else side, style=style,
             azimuth=azimuth, name=f"{world.scene.name}-{style}-{i:02d}"))
     return demos
+
+
+def teach_session(scene: str, n: int, out, seed: int = 0, style: str = "direct",
+                  noise_deg: float = 6.0, friction: float | None = None,
+                  tilt_deg: float | None = None):
+    """Make ``n`` scripted demonstrations of ``scene`` and write them as a session folder
+    (:func:`learner.session.save_session`); returns the folder's path."""
+    from learner.session import save_session
+
+    from .world import build_world
+
+    if n < 1:
+        raise ValueError("n: expected at least one demonstration")
+    world = build_world(scene, friction, tilt_deg)
+    demos = scripted_batch(world, n, seed=seed, style=style, noise_deg=noise_deg)
+    info = world.scene
+    meta = {"teacher": "scripted", "seed": int(seed), "style": style,
+            "noise_deg": float(noise_deg), "n": int(n),
+            "reached_goal": int(sum(bool(d.meta["reached_goal"]) for d in demos)),
+            "ground_truth": info.to_dict()}
+    return save_session(out, {"name": info.name, "params": info.params}, demos, meta=meta)

@@ -1,0 +1,34 @@
+"""``comply scenes [--json]``: the scene registry with each scene's ground truth (world frame)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("scenes", help="list the simulated scenes and their ground truth",
+                       description=__doc__)
+    p.add_argument("--json", action="store_true", help="print the registry as JSON")
+    p.set_defaults(func=run)
+
+
+def _fmt(v) -> str:
+    return "[" + " ".join(f"{x:+.3f}" for x in v) + "]"
+
+
+def run(args: argparse.Namespace) -> int:
+    from scenes.registry import SCENES
+
+    if args.json:
+        sys.stdout.write(json.dumps([s.to_dict() for s in SCENES.values()], indent=2) + "\n")
+        return 0
+    for s in SCENES.values():
+        print(f"{s.name:15s} {s.title}")
+        print(f"  goal {_fmt(s.goal)} m   direction {_fmt(s.expected_direction)}   "
+              f"compliant axes {s.expected_compliant_axes}   walls {s.wall_angle_deg:g} deg   "
+              f"friction {s.friction:g}")
+        if s.opening_center is not None:
+            print(f"  opening centre {_fmt(s.opening_center)} m   radius {s.opening_radius:.3f} m")
+    return 0

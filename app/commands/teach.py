@@ -1,0 +1,42 @@
+"""``comply teach --scene NAME --scripted N --out DIR [--seed S]``: scripted demonstrations.
+
+The scripted teacher (:mod:`scenes.teacher`) moves the spring anchor as an operator's hand would
+and records at 100 Hz; the demonstrations are written as a session folder.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from learner.errors import ComplyError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("teach", help="record demonstrations in a simulated scene",
+                       description=__doc__)
+    p.add_argument("--scene", required=True, help="scene name (see `comply scenes`)")
+    p.add_argument("--scripted", type=int, required=True, metavar="N",
+                   help="make N demonstrations with the scripted teacher")
+    p.add_argument("--out", required=True, metavar="DIR", help="session folder to write")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--style", choices=("direct", "indirect"), default="direct",
+                   help="direct, or indirect (drifting along the fixture)")
+    p.add_argument("--noise-deg", type=float, default=6.0, metavar="DEG",
+                   help="teacher's error in force direction [deg] (default 6)")
+    p.add_argument("--friction", type=float, default=None, help="friction coefficient μ")
+    p.add_argument("--tilt-deg", type=float, default=None, help="funnel tilt [deg]")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from scenes.teacher import teach_session
+
+    if args.scripted < 1:
+        raise ComplyError(f"--scripted: expected at least 1 demonstration, got {args.scripted}")
+    if not 0 <= args.noise_deg <= 45:
+        raise ComplyError(f"--noise-deg: expected 0..45 degrees, got {args.noise_deg}")
+    folder = teach_session(args.scene, args.scripted, args.out, seed=args.seed, style=args.style,
+                           noise_deg=args.noise_deg, friction=args.friction,
+                           tilt_deg=args.tilt_deg)
+    print(f"{args.scripted} demonstrations of {args.scene} written to {folder}")
+    return 0
