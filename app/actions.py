@@ -288,6 +288,7 @@ def draw_spec(studio) -> None:
     spec = studio.spec
     if spec is None:
         studio.learn_view.hide()
+        studio.demo_trails.hide()
         return
     kept = [(d, m) for d, m, k in zip(studio.store.demos, studio.store.masks, studio.store.kept)
             if k]
@@ -295,6 +296,7 @@ def draw_spec(studio) -> None:
     g = studio.gui.learn
     studio.learn_view.show(spec, studio.world.goal(), starts, g.show_demo_arrows.value,
                            g.show_ellipsoids.value)
+    studio.demo_trails.set_many([d.x for d, _ in kept], [m for _, m in kept])
 
 
 # ---- replay -----------------------------------------------------------------------------------
@@ -382,7 +384,7 @@ def replace_demos(studio, demos, kept, spec=None) -> None:
     studio.store = new_store(studio)
     studio.store.replace_all(demos, kept)  # and copied into the new working folder
     studio.spec = None
-    studio.learn_view.hide()
+    draw_spec(studio)
     refresh_demo_list(studio)
     if spec is not None or studio.store.kept_demos():
         try:

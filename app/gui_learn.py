@@ -64,7 +64,7 @@ def theta_markdown(spec, threshold: float) -> str:
         f"λ_f = {', '.join(f'{v:.2e}' for v in lam_f)}  ",
         f"d = ({d[0]:+.3f}, {d[1]:+.3f}, {d[2]:+.3f}), {tilt:.1f}° from straight down  ",
         f"speed {float(spec.speed):.3f} m/s · stiffness eig [N/m] = "
-        f"{', '.join(f'{v:.0f}' for v in np.sort(k))} · estimator {spec.estimator}",
+        f"{', '.join(f'{abs(v):.0f}' for v in np.sort(k))} · estimator {spec.estimator}",
     ])
 
 

@@ -1,8 +1,9 @@
 """Drawing a learned spec in the world: direction, compliant axes, per-demo v_f/v_c, Σ ellipsoids,
 stiffness.
 
-Display scales: velocities are drawn at ``S_VEL`` metres per m/s (0.05 m/s -> 0.1 m); Σ
-ellipsoids have half sizes 2σ (2·sqrt(λ)) in the same scale, centred at origin + S_VEL·μ; the
+Display scales: velocities are drawn at ``s`` metres per m/s, chosen so that the mean |v_f|
+is :data:`MEAN_ARROW_M` long (shown in the θ panel); Σ ellipsoids have half sizes 2σ (2·sqrt(λ))
+in the same scale, centred at origin + S_VEL·μ; the
 stiffness is drawn as arrows along the columns of R (Eq. 9) with length ∝ the diagonal of V
 (Eq. 10-11): a compliant axis has no arrow.
 """
@@ -14,7 +15,7 @@ import viser
 
 from .overlays import BLUE, CYAN, GREEN, ORANGE, PURPLE, RED, ArrowSet, Ellipsoid
 
-S_VEL = 2.0  # [m per m/s]
+MEAN_ARROW_M = 0.05  # [m] drawn length of the mean v_f
 DIRECTION_LENGTH_M = 0.12
 AXIS_LENGTH_M = 0.07
 STIFF_LENGTH_M = 0.05
@@ -36,6 +37,7 @@ class LearnView:
              demo_arrows: bool = True, ellipsoids: bool = True) -> None:
         """Draw ``spec`` at ``origin`` (3,); per-demo arrows start at ``demo_starts`` (N, 3)."""
         o = np.asarray(origin, dtype=float)
+        S_VEL = self.velocity_scale(spec)
         d = np.asarray(spec.direction, dtype=float)
         self.direction.set(o[None] - DIRECTION_LENGTH_M * d[None], DIRECTION_LENGTH_M * d[None])
         axes = np.asarray(spec.compliant_axes, dtype=float).reshape(-1, 3)
@@ -68,6 +70,12 @@ class LearnView:
         else:
             self.sigma_f.hide()
             self.sigma_c.hide()
+
+    @staticmethod
+    def velocity_scale(spec) -> float:
+        """[m per m/s] for the v_f, v_c arrows and the Σ ellipsoids."""
+        mean = float(np.mean(np.linalg.norm(np.asarray(spec.v_f, float).reshape(-1, 3), axis=1)))
+        return MEAN_ARROW_M / max(mean, 1e-4)
 
     def hide(self) -> None:
         for part in (self.direction, self.axes, self.stiffness, self.v_f, self.v_c, self.sigma_f,

@@ -127,6 +127,28 @@ class Trail:
         self._line.colors = cols
         self._line.visible = True
 
+    def set_many(self, xs, contacts, max_points_each: int = 200) -> None:
+        """Several polylines at once: ``xs`` list of (N_i, 3), ``contacts`` list of (N_i,) bool."""
+        segs, cols = [], []
+        for x, c in zip(xs, contacts):
+            x = np.asarray(x, dtype=np.float32)
+            if x.shape[0] < 2:
+                continue
+            idx = np.unique(np.linspace(0, x.shape[0] - 1,
+                                        min(max_points_each, x.shape[0])).astype(int))
+            s = np.stack([x[idx][:-1], x[idx][1:]], axis=1)
+            col = np.broadcast_to(self.free_color, (s.shape[0], 2, 3)).copy()
+            if c is not None:
+                col[np.asarray(c, dtype=bool)[idx][1:]] = self.contact_color
+            segs.append(s)
+            cols.append(col)
+        if not segs:
+            self._line.visible = False
+            return
+        self._line.points = np.concatenate(segs)
+        self._line.colors = np.concatenate(cols)
+        self._line.visible = True
+
     def hide(self) -> None:
         self._line.visible = False
 

@@ -95,7 +95,7 @@ class WorldLink:
     def camera(self) -> tuple[tuple, tuple]:
         """(position, look_at) of a view on the fixture from the front-right."""
         g = self.goal()
-        return (tuple(g + np.array([0.45, -0.55, 0.42])), tuple(g + np.array([-0.12, 0.0, 0.1])))
+        return (tuple(g + np.array([0.26, -0.36, 0.25])), tuple(g + np.array([-0.04, 0.0, 0.05])))
 
     def scene_dict(self) -> dict:
         return {"name": self.name, **self.params}

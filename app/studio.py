@@ -175,6 +175,8 @@ class Studio:
         self.wrist_arrow = ArrowSet(scene, "/teach/wrist_force", BLUE)
         self.vel_arrow = ArrowSet(scene, "/teach/velocity", GREEN)
         self.trail = Trail(scene, "/teach/trail")
+        self.demo_trails = Trail(scene, "/learned/demo_trails", free_color=(190, 190, 190),
+                                 contact_color=(250, 180, 90), thickness_m=0.0015)
         self.replay_trail = Trail(scene, "/replay/trail", free_color=CYAN, contact_color=CYAN)
         self.markers = Markers(scene, "/replay/outcomes")
         self.learn_view = LearnView(scene)

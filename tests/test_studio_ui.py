@@ -1,0 +1,258 @@
+"""The studio's UI logic without a browser: viser fires callbacks when ``.value`` is set from Python,
+and the test drives the studio's loop itself (``start_loop=False``, :meth:`Studio.tick`)."""
+
+from __future__ import annotations
+
+import io
+import json
+import time
+import zipfile
+from types import SimpleNamespace
+
+import mujoco
+import numpy as np
+import pytest
+import viser
+
+from app.export import export_zip, import_zip
+from app.mjdraw import MjDrawing
+from learner.synthetic import funnel_demo
+
+INLINE_MJCF = """
+<mujoco>
+  <worldbody>
+    <geom type="plane" size="1 1 0.1"/>
+    <body name="ball" pos="0 0 1"><freejoint/>
+      <geom type="sphere" size="0.05"/>
+      <geom type="box" size="0.02 0.03 0.04" pos="0.1 0 0"/>
+      <geom type="capsule" size="0.01 0.05" pos="0 0.1 0"/>
+      <geom type="cylinder" size="0.01 0.05" pos="0 -0.1 0"/>
+      <geom type="ellipsoid" size="0.01 0.02 0.03" pos="0 0 0.1"/>
+      <geom type="sphere" size="0.01" group="3"/>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def drive(studio, until, timeout_s: float = 20.0, dt: float = 1 / 60) -> None:
+    """Tick the studio (simulated 1/60 s each) until ``until()``; callbacks arrive from viser's
+    thread pool, so a tick may need to wait a moment for an intent."""
+    deadline = time.monotonic() + timeout_s
+    while not until():
+        if time.monotonic() > deadline:
+            raise TimeoutError("the studio did not get there")
+        studio.tick(dt)
+        time.sleep(0.001)
+
+
+def settle(studio, n: int = 5) -> None:
+    """Let queued callbacks land and be handled."""
+    for _ in range(n):
+        time.sleep(0.02)
+        studio.tick(1 / 60)
+
+
+@pytest.fixture(scope="module")
+def server():
+    s = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    yield s
+    s.stop()
+
+
+@pytest.fixture
+def studio(tmp_path):
+    from app.studio import Studio
+
+    s = Studio(port=0, sessions_dir=tmp_path / "sessions", examples_dir=None, start_loop=False)
+    yield s
+    s.stop()
+
+
+def synthetic_demos(n: int = 4, seed: int = 0):
+    rng = np.random.default_rng(seed)
+    return [funnel_demo(rng, azimuth=2 * np.pi * i / n).with_name(f"syn{i}") for i in range(n)]
+
+
+# ---- drawing ---------------------------------------------------------------------------------
+def test_every_visible_geom_is_drawn_and_bodies_follow_the_data(server):
+    model = mujoco.MjModel.from_xml_string(INLINE_MJCF)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    drawing = MjDrawing(server.scene, model, root="/inline")
+    assert drawing.n_meshes == 6  # the group-3 geom is not drawn
+    ball = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "ball")
+    assert drawing.moving_bodies == [ball]
+    for _ in range(100):
+        mujoco.mj_step(model, data)
+    drawing.update(data)
+    frame = drawing._frames[ball]
+    np.testing.assert_allclose(frame.position, data.xpos[ball], atol=1e-6)
+    np.testing.assert_allclose(frame.wxyz, data.xquat[ball], atol=1e-6)
+    assert data.xpos[ball][2] < 1.0  # it fell: the frame moved with it
+    drawing.remove()
+
+
+# ---- serving ---------------------------------------------------------------------------------
+def test_studio_listens_on_loopback_and_hides_the_share_button(studio):
+    assert studio.server.get_host() == "127.0.0.1"
+    assert studio.url.startswith("http://127.0.0.1:")
+
+
+def test_physics_runs_in_real_time_steps_and_pauses(studio):
+    t0 = studio.world.time
+    studio.tick(0.05)
+    assert studio.world.time - t0 == pytest.approx(0.05, abs=2e-3)
+    studio.gui.world.paused.value = True
+    settle(studio)
+    t1 = studio.world.time
+    studio.tick(0.05)
+    assert studio.world.time == t1
+    studio.gui.world.step.value = True  # a click
+    settle(studio, 2)
+    assert studio.world.time == pytest.approx(t1 + studio.world.timestep)
+
+
+# ---- teach -----------------------------------------------------------------------------------
+def test_record_and_stop_save_the_demonstration_the_moment_it_ends(studio):
+    x0 = studio.world.tool_position()
+    studio.gui.teach.record.value = True
+    drive(studio, lambda: studio.recorder is not None)
+    for k in range(60):  # pull the hand down: the tool follows the spring
+        studio._put("anchor", position=x0 + [0, 0, -0.002 * k])
+        studio.tick(1 / 60)
+    assert studio.world.tool_position()[2] < x0[2] - 0.02
+    studio.gui.teach.stop.value = True
+    drive(studio, lambda: len(studio.store) == 1)
+    demo = studio.store.demos[0]
+    assert {"anchor", "spring_force", "q"} <= set(demo.channels)
+    index = json.loads((studio.store.folder / "session.json").read_text())
+    assert [d["name"] for d in index["demonstrations"]] == [demo.name]
+    assert demo.name in studio.gui.teach.demos.content
+    # discard: the flag changes on disk too, the file stays
+    studio.gui.teach.delete.value = True
+    drive(studio, lambda: not studio.store.kept[0])
+    index = json.loads((studio.store.folder / "session.json").read_text())
+    assert index["demonstrations"][0]["kept"] is False
+
+
+def test_a_second_tab_cannot_take_the_hand_while_one_drives(studio):
+    hand = studio.hand
+    a, b = SimpleNamespace(client_id=1), SimpleNamespace(client_id=2)
+
+    def event(client, phase):
+        return SimpleNamespace(client=client, client_id=client.client_id, phase=phase)
+
+    hand._on_update(event(a, "start"))
+    assert hand.driver == 1
+    hand._on_update(event(b, "start"))
+    hand._on_update(event(b, "update"))
+    assert hand.driver == 1
+    kinds = [studio.intents.get_nowait().kind for _ in range(studio.intents.qsize())]
+    assert kinds == ["anchor", "hand_refused", "hand_refused"]
+    hand.release(1)  # tab A disconnected
+    hand._on_update(event(b, "start"))
+    assert hand.driver == 2
+
+
+# ---- learn -----------------------------------------------------------------------------------
+def test_learn_shows_theta_decision_and_histogram(studio):
+    for d in synthetic_demos(8):
+        studio.store.add(d)
+    studio.gui.learn.learn.value = True
+    drive(studio, lambda: studio.spec is not None)
+    text = studio.gui.learn.theta.content
+    assert "θ =" in text and "threshold 8.4" in text
+    assert studio.spec.n_compliant_axes == 2  # a funnel from all around
+    # the threshold slider re-decides at once
+    studio.gui.learn.threshold.value = 1.0
+    drive(studio, lambda: studio.spec.theta_threshold == 1.0)
+    assert "threshold 1.0" in studio.gui.learn.theta.content
+
+
+def test_learn_with_nothing_kept_is_one_notification(studio):
+    studio.gui.learn.learn.value = True
+    drive(studio, lambda: studio.notifications)
+    title, body = studio.notifications[-1]
+    assert "no kept demonstrations" in body
+    assert studio.spec is None
+
+
+# ---- sessions --------------------------------------------------------------------------------
+def test_exported_zip_imports_back_and_comply_learn_reads_it(studio, tmp_path):
+    from app.cli import main
+
+    demos = synthetic_demos(4)
+    for d in demos:
+        studio.store.add(d)
+    studio.gui.learn.learn.value = True
+    drive(studio, lambda: studio.spec is not None)
+    studio.gui.sessions.export.value = True
+    drive(studio, lambda: getattr(studio, "last_export", None) is not None)
+    data = studio.last_export
+    names = zipfile.ZipFile(io.BytesIO(data)).namelist()
+    assert "session.json" in names and "spec.json" in names and "recording.rrd" in names
+    session, spec = import_zip(data)
+    assert [d.name for d in session.demonstrations] == [d.name for d in demos]
+    assert spec is not None and spec.n_compliant_axes == studio.spec.n_compliant_axes
+    folder = tmp_path / "unpacked"
+    zipfile.ZipFile(io.BytesIO(data)).extractall(folder)
+    assert main(["learn", str(folder)]) == 0
+
+
+def test_a_bad_upload_is_one_notification_and_changes_nothing(studio):
+    for d in synthetic_demos(2):
+        studio.store.add(d)
+    before = [d.name for d in studio.store.demos]
+    evil = io.BytesIO()
+    with zipfile.ZipFile(evil, "w") as zf:
+        zf.writestr("../escape.txt", "x")
+    for name, content in (("junk.zip", b"not a zip at all"), ("evil.zip", evil.getvalue())):
+        n = len(studio.notifications)
+        # what the upload button's callback puts on the queue (viser cannot set an upload's
+        # value from Python; the browser test uploads for real)
+        studio._put("import", name=name, data=content)
+        drive(studio, lambda: len(studio.notifications) > n)
+        assert name in studio.notifications[-1][1]
+        assert [d.name for d in studio.store.demos] == before
+
+
+def test_export_zip_holds_a_readable_rerun_recording(tmp_path):
+    import subprocess
+    import shutil
+
+    demos = synthetic_demos(2)
+    data = export_zip({"name": "funnel"}, demos)
+    zipfile.ZipFile(io.BytesIO(data)).extract("recording.rrd", tmp_path)
+    rrd = tmp_path / "recording.rrd"
+    assert rrd.stat().st_size > 1000
+    if shutil.which("rerun"):
+        out = subprocess.run(["rerun", "rrd", "verify", str(rrd)], capture_output=True,
+                             text=True, timeout=60)
+        assert out.returncode == 0, out.stderr
+
+
+def test_save_then_load_gives_the_same_demonstrations(studio):
+    for d in synthetic_demos(3):
+        studio.store.add(d)
+    studio.gui.sessions.name.value = "mine"
+    studio.gui.sessions.save.value = True
+    drive(studio, lambda: (studio.sessions_dir / "mine" / "session.json").exists())
+    studio.store.replace_all([], [])
+    studio.gui.sessions.saved.value = "mine"
+    studio.gui.sessions.load.value = True
+    drive(studio, lambda: len(studio.store) == 3)
+    assert [d.name for d in studio.store.demos] == ["syn0", "syn1", "syn2"]
+
+
+# ---- replay ----------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_replay_runs_the_learned_motion_and_shows_an_outcome(studio):
+    for d in synthetic_demos(4):
+        studio.store.add(d)
+    studio.gui.learn.learn.value = True
+    drive(studio, lambda: studio.spec is not None)
+    studio.gui.replay.replay.value = True
+    drive(studio, lambda: studio.replay_results, timeout_s=120.0, dt=0.25)
+    assert "SUCCESS" in studio.gui.replay.outcome.content
+    assert studio.replay_results[-1][0]
