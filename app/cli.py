@@ -14,7 +14,7 @@ import sys
 from learner.errors import ComplyError
 
 #: Sub-command modules in :mod:`app.commands`, in the order ``comply --help`` lists them.
-COMMANDS = ("learn", "calibrate", "serve", "scenes", "teach", "replay")
+COMMANDS = ("learn", "calibrate", "serve", "scenes", "teach", "replay", "bench")
 
 #: What ``comply`` with no arguments runs (when registered).
 DEFAULT_COMMAND = "serve"

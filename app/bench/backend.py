@@ -1,0 +1,98 @@
+"""The bench's calls into the simulated world, as picklable tasks for worker processes.
+
+Each task is a plain tuple in, a plain dict out (a :class:`learner.Demonstration` holds read-only
+mappings that do not pickle, so demonstrations travel as their arrays). Every task seeds its own
+generator from a tuple of integers, so a result does not depend on which worker ran it or when.
+Worlds are compiled once per worker process (:func:`scenes.world.build_world` caches them).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from learner.demonstration import Demonstration
+from learner.errors import ComplyError
+
+
+@dataclass(frozen=True)
+class DemoTask:
+    """One scripted demonstration: scene (with friction, tilt), teacher style, side, noise."""
+
+    scene: str
+    style: str
+    side: int | None
+    noise_deg: float
+    seed: tuple[int, ...]
+    name: str
+    friction: float | None = None
+
+
+@dataclass(frozen=True)
+class ReplayTask:
+    """One reproduction: a learned spec (or the stiff baseline along it) from a start."""
+
+    scene: str
+    spec: Any  # learner.LearnedSpec (picklable)
+    start: tuple[float, float, float]
+    baseline: str | None  # None: learned impedance; "stiff": the stiff baseline
+    friction: float | None = None
+    keep_trajectory: bool = False
+    tag: Any = None  # passed back untouched
+
+
+def demo_to_arrays(d: Demonstration) -> dict:
+    return {"t": np.asarray(d.t), "x": np.asarray(d.x), "f": np.asarray(d.f),
+            "contact": None if d.contact is None else np.asarray(d.contact),
+            "name": d.name, "meta": dict(d.meta)}
+
+
+def demo_from_arrays(a: dict) -> Demonstration:
+    return Demonstration(a["t"], a["x"], a["f"], a["contact"], {}, a["name"], a["meta"])
+
+
+def world(scene: str, friction: float | None = None):
+    from scenes.world import build_world
+    return build_world(scene, friction=friction)
+
+
+def run_demo(task: DemoTask) -> dict:
+    """Run one scripted demonstration (in a worker); returns its arrays and the wall time."""
+    from scenes.teacher import scripted_demonstration
+    w = world(task.scene, task.friction)
+    rng = np.random.default_rng(list(task.seed))
+    t0 = time.perf_counter()
+    try:
+        demo = scripted_demonstration(w, rng, noise_deg=task.noise_deg, side=task.side,
+                                      style=task.style, name=task.name)
+    except ComplyError as exc:  # unreachable start, unstable physics: recorded, not fatal
+        return {"ok": False, "error": str(exc), "name": task.name}
+    out = demo_to_arrays(demo)
+    out.update(ok=True, wall_s=time.perf_counter() - t0)
+    return out
+
+
+def run_replay_task(task: ReplayTask) -> dict:
+    """Run one reproduction (in a worker). Outcome ``ok``/``failed`` or the reason it could not
+    run (``unreachable``, ``inside fixture``, ``unstable``)."""
+    from scenes.replay import run_replay
+    w = world(task.scene, task.friction)
+    t0 = time.perf_counter()
+    base = {"tag": task.tag, "start": list(task.start),
+            "controller": task.baseline or "impedance"}
+    try:
+        r = run_replay(w, task.spec, np.asarray(task.start, dtype=float), baseline=task.baseline)
+    except ComplyError as exc:
+        kind = type(exc).__name__
+        return {**base, "ran": False, "success": False, "error": f"{kind}: {exc}",
+                "wall_s": time.perf_counter() - t0}
+    out = {**base, "ran": True, "success": bool(r.success), "goal_distance": float(r.goal_distance),
+           "max_contact_force": float(r.max_contact_force), "duration": float(r.duration),
+           "settled": bool(r.settled), "final_position": np.asarray(r.final_position).tolist(),
+           "wall_s": time.perf_counter() - t0}
+    if task.keep_trajectory:
+        out["trajectory"] = np.asarray(r.trajectory)
+    return out

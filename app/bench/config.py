@@ -1,0 +1,90 @@
+"""What a bench run measures (counts, seeds, sweeps) and the paper's published numbers."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, replace
+
+#: The paper's numbers (Suomalainen & Kyrki 2016, Table I and Fig. 5), shown beside ours.
+PAPER = {
+    "direction_error": {  # Table I, batches of 4, against straight down [deg]
+        "funnel": {"mean": 12.3, "std": 7.9},
+        "valley-direct": {"mean": 4.6, "std": 1.3},
+        "valley-indirect": {"mean": 6.6, "std": 1.5},
+    },
+    "theta": {"min_direct": 11.4, "max_indirect": 5.4, "threshold": 8.4},  # Fig. 5
+    "batch_size": "2..5 tried: clear gains up to 4, little from 4 to 5",
+    "reproduction": "from any start whose trajectory led through the funnel opening the tool "
+                    "reached the bottom",
+    "n_demos": 30,
+}
+
+
+@dataclass(frozen=True)
+class Setup:
+    """A set of scripted demonstrations: scene, teacher style, the truth it is scored against."""
+
+    name: str  # e.g. "valley-direct"
+    scene: str  # registry name
+    style: str  # "direct" | "indirect"
+    two_sided: bool  # alternate the valley's sides (each batch holds 2 of each, as the paper)
+    reference: str  # what the direction error is measured against (for the report)
+
+
+SETUPS = (
+    Setup("valley-direct", "valley", "direct", True, "straight down"),
+    Setup("valley-indirect", "valley", "indirect", True, "straight down"),
+    Setup("funnel", "funnel", "direct", False, "straight down"),
+    Setup("funnel-tilted", "funnel-tilted", "direct", False, "the funnel's axis"),
+)
+SETUP_BY_NAME = {s.name: s for s in SETUPS}
+
+#: Which demonstrations teach each reproduction scene (spec from one batch).
+REPRODUCTION_SCENES = {"valley": "valley-direct", "funnel": "funnel",
+                       "funnel-tilted": "funnel-tilted"}
+
+
+@dataclass(frozen=True)
+class BenchConfig:
+    """Counts of a run. ``full()`` is the documented run, ``quick()`` < 2 min, ``tiny()`` tests."""
+
+    name: str = "full"
+    seed: int = 2016
+    n_demos: int = 30  # per setup (the paper: 30)
+    batch_size: int = 4  # the paper's
+    batch_sizes: tuple[int, ...] = (2, 3, 4, 5)
+    noise_deg: float = 5.0  # scripted teacher's force-direction noise for every section but noise
+    noise_levels: tuple[float, ...] = (0.0, 2.0, 5.0, 10.0, 15.0, 20.0)
+    noise_demos: int = 16  # per level and setup
+    noise_setups: tuple[str, ...] = ("valley-direct", "valley-indirect", "funnel")
+    grid: int = 7  # reproduction starts: grid × grid over the start plane
+    frictions: tuple[float, ...] = (0.1, 0.3, 0.5, 0.7, 0.85, 0.95, 1.05, 1.15, 1.3, 1.5)
+    friction_starts: int = 6  # valid starts per friction value and scene
+    friction_scenes: tuple[str, ...] = ("valley", "funnel")
+    speed_steps: int = 5000  # physics steps timed per speed measurement
+    speed_replays: int = 16  # replays timed on all workers
+    learn_demos: int = 1000  # learning time measured over this many demonstrations
+    workers: int = 2
+    rerun: str | None = None  # folder for Rerun recordings of the replays
+    extra: dict = field(default_factory=dict)
+
+    @classmethod
+    def full(cls, **kw) -> "BenchConfig":
+        return replace(cls(), **kw)
+
+    @classmethod
+    def quick(cls, **kw) -> "BenchConfig":
+        return replace(cls(name="quick", n_demos=12, noise_levels=(0.0, 5.0, 15.0), noise_demos=8,
+                           noise_setups=("valley-direct", "funnel"), grid=4,
+                           frictions=(0.3, 0.7, 0.95, 1.05, 1.3), friction_starts=2,
+                           speed_steps=2000, speed_replays=4, learn_demos=1000), **kw)
+
+    @classmethod
+    def tiny(cls, **kw) -> "BenchConfig":
+        """For tests: every section runs, on a handful of simulations."""
+        return replace(cls(name="tiny", n_demos=8, batch_sizes=(2, 4), noise_levels=(0.0, 10.0),
+                           noise_demos=4, noise_setups=("valley-direct",), grid=3,
+                           frictions=(0.5, 1.3), friction_starts=1, friction_scenes=("valley",),
+                           speed_steps=300, speed_replays=2, learn_demos=40), **kw)
+
+    def to_dict(self) -> dict:
+        return asdict(self)

@@ -1,0 +1,35 @@
+"""Teacher noise: how the direction error and the axis count degrade with the scripted teacher's
+force-direction noise (``noise_deg``: the push direction is tilted by |N(0, noise_deg)| and wanders
+by ±noise_deg/3, :mod:`scenes.teacher`).
+
+A human's force direction is not known in degrees, so this sweep is how the simulated figures can
+be read against the paper's human demonstrations: the level at which our error matches Table I's
+is the scripted teacher's "human-equivalent" noise.
+"""
+
+from __future__ import annotations
+
+from .config import SETUP_BY_NAME
+from .demos import generate, mean_std
+from .table1 import direction_errors, expected
+
+SECTION = 5  # seed component of this section
+
+
+def noise_sweep(levels, setups, n_demos: int, batch_size: int, theta_threshold: float,
+                seed: int, workers: int) -> dict:
+    """``{setup: {level: {estimator: {mean, std, axes_correct}}}}`` plus the demos' goal rate."""
+    requests = [(SETUP_BY_NAME[s], n_demos, float(lv), (seed, SECTION, k, j))
+                for k, s in enumerate(setups) for j, lv in enumerate(levels)]
+    sets = generate(requests, workers, "teacher noise")
+    out: dict = {}
+    for (setup, _n, level, _seed), ds in zip(requests, sets):
+        _ref, n_expected = expected(setup)
+        row: dict = {"demos": len(ds.demos), "failed": len(ds.failed),
+                     "reached_goal": ds.reached_goal}
+        for est in ("robust", "paper"):
+            errs, axes = direction_errors(ds, batch_size, est, theta_threshold)
+            row[est] = {**mean_std(errs), "axes_correct": (sum(a == n_expected for a in axes)
+                                                          / len(axes) if axes else None)}
+        out.setdefault(setup.name, {})[f"{level:g}"] = row
+    return out

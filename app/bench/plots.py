@@ -1,0 +1,187 @@
+"""The bench's PNG figures (matplotlib, headless Agg). Each function takes a section's result
+dict and a path; the paper's values, where it published some, are drawn beside ours and labelled.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .config import PAPER
+
+COLORS = {"valley-direct": "tab:blue", "valley-indirect": "tab:red", "funnel": "tab:green",
+          "funnel-tilted": "tab:purple", "valley": "tab:blue"}
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _save(fig, path) -> Path:
+    path = Path(path)
+    fig.tight_layout()
+    fig.savefig(path)
+    _plt().close(fig)
+    return path
+
+
+def theta_histogram(theta: dict, path) -> Path:
+    """Fig. 5: θ per batch, direct against indirect, our threshold and the paper's."""
+    plt = _plt()
+    one = np.array([np.inf if v is None else v for v in theta["direct"]], dtype=float)
+    two = np.array([np.inf if v is None else v for v in theta["indirect"]], dtype=float)
+    finite = np.concatenate([one[np.isfinite(one)], two[np.isfinite(two)], [20.0]])
+    top = float(finite.max()) * 1.2
+    one, two = np.where(np.isfinite(one), one, top), np.where(np.isfinite(two), two, top)
+    bins = np.logspace(0, np.log10(max(top, 2.0)) + 0.05, 30)
+    fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
+    ax.hist(one, bins=bins, color="tab:blue", alpha=0.75, label="valley direct (1 axis)")
+    ax.hist(two, bins=bins, color="tab:red", alpha=0.75, label="valley indirect (2 axes)")
+    if theta.get("threshold") is not None:
+        ax.axvline(theta["threshold"], color="k", ls="--",
+                   label=f"our threshold {theta['threshold']:.2f}")
+    p = PAPER["theta"]
+    ax.axvline(p["threshold"], color="0.5", ls=":", label=f"paper's threshold {p['threshold']}")
+    ax.axvspan(p["max_indirect"], p["min_direct"], color="0.85", alpha=0.5, zorder=0,
+               label=f"paper's gap {p['max_indirect']}..{p['min_direct']}")
+    ax.set_xscale("log")
+    ax.set_xlabel("θ = λc,1 / λc,2 (Eq. 7)")
+    ax.set_ylabel("batches")
+    ax.set_title(f"Fig. 5 in simulation: θ over batches of {theta['batch_size']}")
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def table1_bars(table: dict, path) -> Path:
+    """Table I: mean ± std per setup, both estimators, the paper's values beside."""
+    plt = _plt()
+    setups = list(table)
+    x = np.arange(len(setups))
+    fig, ax = plt.subplots(figsize=(8, 4), dpi=110)
+    series = [("robust", "ours, robust", "tab:blue"), ("paper", "ours, Eq. 6 as printed",
+                                                        "tab:orange")]
+    w = 0.27
+    for k, (est, label, color) in enumerate(series):
+        m = [table[s][est]["mean"] or 0.0 for s in setups]
+        e = [table[s][est]["std"] or 0.0 for s in setups]
+        ax.bar(x + (k - 1) * w, m, w, yerr=e, color=color, label=label, capsize=3)
+    pm = [PAPER["direction_error"].get(s, {}).get("mean", np.nan) for s in setups]
+    pe = [PAPER["direction_error"].get(s, {}).get("std", np.nan) for s in setups]
+    ax.bar(x + w, pm, w, yerr=pe, color="0.6", label="paper (human teacher, LWR4+)", capsize=3)
+    ax.set_xticks(x, setups)
+    ax.set_ylabel("direction error [deg]")
+    ax.set_title("Table I: error of the learned direction, batches of 4")
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def batch_size_plot(sweep: dict, path) -> Path:
+    plt = _plt()
+    sizes = [int(n) for n in sweep]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4), dpi=110)
+    setups = list(next(iter(sweep.values()))["setups"])
+    for s in setups:
+        m = [sweep[str(n)]["setups"][s]["robust"]["mean"] for n in sizes]
+        acc = [sweep[str(n)]["setups"][s]["robust"]["axes_correct"] for n in sizes]
+        a1.plot(sizes, [np.nan if v is None else v for v in m], "o-", color=COLORS.get(s),
+                label=s)
+        a2.plot(sizes, [np.nan if v is None else 100 * v for v in acc], "o-",
+                color=COLORS.get(s), label=s)
+    a1.set_xlabel("batch size")
+    a1.set_ylabel("direction error, robust [deg]")
+    a1.set_xticks(sizes)
+    a2.set_xlabel("batch size")
+    a2.set_ylabel("axis count right [%]")
+    a2.set_xticks(sizes)
+    a2.set_ylim(-5, 105)
+    a1.legend(fontsize=8)
+    a1.set_title("direction error against batch size")
+    a2.set_title("number of compliant axes (Eq. 7) right")
+    return _save(fig, path)
+
+
+def reproduction_map(repro: dict, path) -> Path:
+    """Outcome of every start, in the start plane's (u, v) [mm], per scene and controller."""
+    from scenes.registry import scene_info
+    plt = _plt()
+    scenes = list(repro)
+    fig, axes = plt.subplots(2, len(scenes), figsize=(4.2 * len(scenes), 8), dpi=100,
+                             squeeze=False)
+    for j, scene in enumerate(scenes):
+        region = scene_info(scene).start_region
+        for i, ctrl in enumerate(("impedance", "stiff")):
+            ax = axes[i][j]
+            for st in repro[scene]["starts"]:
+                if st["controller"] != ctrl:
+                    continue
+                u, v = 1e3 * np.array(st["uv"])
+                if not st["ran"]:
+                    ax.plot(u, v, "x", color="0.5", ms=7)
+                else:
+                    ax.plot(u, v, "o", color="tab:green" if st["success"] else "tab:red", ms=8,
+                            mec="k" if st["class"] == "inside" else "none")
+            hu = 1e3 * region.half_u
+            hv = 1e3 * (region.half_v if region.shape == "box" else region.half_u)
+            of = region.outside_factor
+            if region.shape == "disk":
+                for r, ls in ((hu, "-"), (of * hu, "--")):
+                    ax.add_patch(plt.Circle((0, 0), r, fill=False, ls=ls, color="k"))
+            else:
+                for f, ls in ((1.0, "-"), (of, "--")):
+                    ax.add_patch(plt.Rectangle((-f * hu, -f * hv), 2 * f * hu, 2 * f * hv,
+                                               fill=False, ls=ls, color="k"))
+            sm = repro[scene][ctrl]
+            rate = sm["success_rate"]
+            ax.set_title(f"{scene}, {ctrl}: inside {sm['success']}/{sm['n']}"
+                         + ("" if rate is None else f" ({100 * rate:.0f}%)"), fontsize=9)
+            ax.set_aspect("equal")
+            ax.set_xlabel("u [mm]")
+            ax.set_ylabel("v [mm]")
+    fig.suptitle("Reproduction outcomes over the starts (green: reached the goal, red: not, "
+                 "x: could not start; solid line: valid region, dashed: outside beyond)",
+                 fontsize=9)
+    return _save(fig, path)
+
+
+def noise_plot(noise: dict, path) -> Path:
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
+    for s, rows in noise.items():
+        lv = [float(k) for k in rows]
+        for est, ls in (("robust", "o-"), ("paper", "s--")):
+            m = [rows[k][est]["mean"] for k in rows]
+            ax.plot(lv, [np.nan if v is None else v for v in m], ls, color=COLORS.get(s),
+                    label=f"{s} ({est})", alpha=1.0 if est == "robust" else 0.6)
+        p = PAPER["direction_error"].get(s)
+        if p:
+            ax.axhline(p["mean"], color=COLORS.get(s), ls=":", lw=1)
+    ax.set_xlabel("scripted teacher's force-direction noise [deg]")
+    ax.set_ylabel("direction error, batches of 4 [deg]")
+    ax.set_title("Teacher noise (dotted: the paper's Table I means, human teacher)")
+    ax.legend(fontsize=7, ncol=2)
+    return _save(fig, path)
+
+
+def friction_plot(fric: dict, path) -> Path:
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
+    for scene, r in fric.items():
+        mu = [p["mu"] for p in r["points"]]
+        rate = [np.nan if p["success_rate"] is None else 100 * p["success_rate"]
+                for p in r["points"]]
+        ax.plot(mu, rate, "o-", color=COLORS.get(scene), label=f"{scene} (α = {r['alpha_deg']:g}°)")
+    for scene, r in fric.items():
+        ax.axvline(r["mu_predicted"], color="k", ls="--", lw=1)
+    first = next(iter(fric.values()))
+    ax.text(first["mu_predicted"], 50, "  Eq. 13: tan(α) = μ", rotation=90, va="center",
+            fontsize=8)
+    ax.set_xlabel("friction coefficient μ (tool and fixture)")
+    ax.set_ylabel("reproductions reaching the goal [%]")
+    ax.set_ylim(-5, 105)
+    ax.set_title("Friction: success against μ; Eq. 13 predicts sliding only for μ < tan(α)")
+    ax.legend(fontsize=8)
+    return _save(fig, path)

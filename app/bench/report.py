@@ -1,0 +1,281 @@
+"""The bench's tables (console and Markdown from the same rows), ``results.json`` and ``report.md``.
+
+Each ``*_rows`` function turns one section of the results into a title, headers and rows; the
+console (rich) and the Markdown report draw the very same rows, so they cannot disagree. The
+paper's values sit in their own, labelled columns.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import platform
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from .config import PAPER
+
+Table = tuple[str, list[str], list[list[str]], str]  # title, headers, rows, note
+
+
+def _f(v, fmt: str = ".1f", none: str = "–") -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return none
+    return format(v, fmt)
+
+
+def _pct(v) -> str:
+    return "–" if v is None else f"{100 * v:.0f}%"
+
+
+def _ms(d: dict | None) -> str:
+    if not d or d.get("mean") is None:
+        return "–"
+    return f"{d['mean']:.1f} ± {d['std']:.1f}"
+
+
+# ---- rows per section --------------------------------------------------------------------------
+def table1_rows(res: dict) -> Table:
+    rows = []
+    for setup, row in res["direction_error"].items():
+        p = PAPER["direction_error"].get(setup)
+        rows.append([setup, str(row["robust"]["n"]), _ms(row["robust"]), _ms(row["paper"]),
+                     f"{p['mean']} ± {p['std']}" if p else "not published",
+                     f"{row['robust']['expected_axes']}",
+                     _pct(row["robust"]["axes_correct"])])
+    note = ("Direction error [deg] of d over batches of 4 (mean ± sample std), against straight "
+            "down (valley, upward funnel) or the funnel's axis (tilted). `robust`: mean direction "
+            "of v_f; `Eq. 6`: top eigenvector of the centred Σ_f, as printed. Axis count judged "
+            f"with θ threshold {_f(res['theta_threshold_used']['value'], '.2f')} "
+            f"({res['theta_threshold_used']['why']}). Paper: human teacher on a KUKA LWR4+.")
+    return ("Table I: direction error", ["setup", "batches", "ours, robust [deg]",
+                                         "ours, Eq. 6 [deg]", "paper [deg]", "expected axes",
+                                         "axis count right (robust)"], rows, note)
+
+
+def theta_rows(res: dict) -> Table:
+    t, p = res["theta"], PAPER["theta"]
+    rows = [["smallest direct θ", _f(t["min_direct"], ".2f", "inf"), str(p["min_direct"])],
+            ["largest indirect θ", _f(t["max_indirect"], ".2f", "inf"), str(p["max_indirect"])],
+            ["threshold (midpoint)", _f(t["threshold"], ".2f", "inf"), str(p["threshold"])],
+            ["separable", "yes" if t["separable"] else "NO (the sets overlap)", "yes"],
+            ["batches direct / indirect", f"{len(t['direct'])} / {len(t['indirect'])}", "7 / 7"]]
+    note = (f"θ = λc,1/λc,2 (Eq. 7) over batches of {t['batch_size']} (2 per valley side). "
+            f"Figure: `{res['figures'].get('theta', 'fig5_theta.png')}`.")
+    return ("Fig. 5: θ, valley direct against indirect", ["", "ours", "paper"], rows, note)
+
+
+def batch_size_rows(res: dict) -> Table:
+    bs = res["batch_size"]
+    setups = list(next(iter(bs.values()))["setups"])
+    headers = ["batch size"] + [f"{s} err [deg]" for s in setups] + \
+        [f"{s} axes right" for s in setups] + ["θ separable"]
+    rows = []
+    for n, row in bs.items():
+        th = row.get("theta", {})
+        sep = ("–" if "separable" not in th else
+               f"{'yes' if th['separable'] else 'no'} ({_f(th['max_indirect'], '.1f', 'inf')} < "
+               f"{_f(th['min_direct'], '.1f', 'inf')})" if th['separable'] else
+               f"no ({_f(th['min_direct'], '.1f', 'inf')} ≤ {_f(th['max_indirect'], '.1f', 'inf')})")
+        rows.append([n] + [_ms(row["setups"][s]["robust"]) for s in setups]
+                    + [_pct(row["setups"][s]["robust"]["axes_correct"]) for s in setups] + [sep])
+    note = ("Robust estimator; axis count judged with the threshold chosen at batch size 4; the "
+            "last column is θ's own calibration at that size (largest indirect < smallest "
+            f"direct). Paper: {PAPER['batch_size']}.")
+    return ("Batch size", headers, rows, note)
+
+
+def reproduction_rows(res: dict) -> Table:
+    rows = []
+    for scene, r in res["reproduction"].items():
+        sp = r["spec"]
+        for ctrl in ("impedance", "stiff"):
+            s = r[ctrl]
+            o, m = s["outside"], s["margin"]
+            rows.append([scene if ctrl == "impedance" else "",
+                         f"{ctrl}" + (f" ({sp['n_compliant_axes']} axes)" if ctrl == "impedance"
+                                      else " (3000 N/m)"),
+                         f"{s['success']}/{s['n']} ({_pct(s['success_rate'])})",
+                         _f((s["final_error_mm"] or {}).get("median")),
+                         _f((s["peak_contact_force_n"] or {}).get("median")),
+                         _f((s["peak_contact_force_n"] or {}).get("max")),
+                         f"{o['success']}/{o['n']}", f"{m['success']}/{m['n']}"])
+    note = ("Success = final tip within 6 mm of the goal. Rates over the starts inside the valid "
+            "region; outside (beyond 1.5 × the region) and margin starts beside. Final error and "
+            "peak contact force over the inside starts. Paper: "
+            f"\"{PAPER['reproduction']}\". Map: `{res['figures'].get('reproduction', '')}`.")
+    return ("Reproduction: learned impedance against the stiff baseline",
+            ["scene", "controller", "inside: success", "final error, median [mm]",
+             "peak force, median [N]", "peak force, max [N]", "outside: success",
+             "margin: success"], rows, note)
+
+
+def noise_rows(res: dict) -> Table:
+    nz = res["noise"]
+    levels = list(next(iter(nz.values())))
+    headers = ["setup"] + [f"{lv}° robust" for lv in levels] + [f"{lv}° Eq. 6" for lv in levels] \
+        + ["paper"]
+    rows = []
+    for s, r in nz.items():
+        p = PAPER["direction_error"].get(s)
+        rows.append([s] + [_ms(r[lv]["robust"]) for lv in levels]
+                    + [_ms(r[lv]["paper"]) for lv in levels]
+                    + [f"{p['mean']} ± {p['std']}" if p else "–"])
+    rows_acc = []
+    for s, r in nz.items():
+        rows_acc.append([f"{s}: axes right"] + [_pct(r[lv]["robust"]["axes_correct"])
+                                                for lv in levels] + [""] * len(levels) + [""])
+    note = ("Direction error [deg], batches of 4, against the scripted teacher's force-direction "
+            "noise (tilt |N(0, σ)| plus a ±σ/3 wander); the paper's column is the human teacher.")
+    return ("Teacher noise", headers, rows + rows_acc, note)
+
+
+def friction_rows(res: dict) -> Table:
+    fr = res["friction"]
+    mus = [p["mu"] for p in next(iter(fr.values()))["points"]]
+    headers = ["scene", "α", "Eq. 13 limit tan(α)"] + [f"μ={m:g}" for m in mus]
+    rows = []
+    for scene, r in fr.items():
+        rows.append([scene, f"{r['alpha_deg']:g}°", f"{r['mu_predicted']:.2f}"]
+                    + [f"{p['success']}/{p['n']}" + ("" if p["predicted_slides"] else "*")
+                       for p in r["points"]])
+    note = ("Learned impedance from valid starts; the spec is learned at the default μ and "
+            "replayed at each μ. `*`: Eq. 13 predicts sticking (μ ≥ tan α). Figure: "
+            f"`{res['figures'].get('friction', '')}`.")
+    return ("Friction (Eq. 13)", headers, rows, note)
+
+
+def speed_rows(res: dict) -> Table:
+    sp = res["speed"]
+    rows = [["simulation + controller", _f(sp.get("sim_steps_per_s"), ",.0f"), "steps/s"],
+            ["raw mj_step (same model, same run)", _f(sp.get("raw_mj_step_per_s"), ",.0f"),
+             "steps/s"],
+            ["slowdown: raw / (simulation + controller)", _f(sp.get("slowdown"), ".2f"), "×"],
+            ["real-time factor (1 kHz physics)", _f(sp.get("realtime_factor"), ".1f"), "×"]]
+    if "replays" in sp:
+        r = sp["replays"]
+        rows.append([f"replays on {r['workers']} workers", _f(r["replays_per_s"], ".2f"),
+                     "replays/s"])
+        rows.append(["simulated time per wall second", _f(r["simulated_s_per_wall_s"], ".1f"),
+                     "s/s"])
+    if "learning" in sp:
+        rows.append(["learning (batches of 4)", _f(sp["learn_s_per_1000_demos"], ".3f"),
+                     "s per 1,000 demonstrations"])
+    note = f"Measured by {sp.get('source', '?')}; machine: {platform.processor() or platform.machine()}, " \
+           f"{os.cpu_count()} cores (shared with other work while measured)."
+    return ("Speed", ["", "value", "unit"], rows, note)
+
+
+SECTIONS = (("theta", theta_rows), ("direction_error", table1_rows),
+            ("batch_size", batch_size_rows), ("reproduction", reproduction_rows),
+            ("noise", noise_rows), ("friction", friction_rows), ("speed", speed_rows))
+
+
+# ---- console -----------------------------------------------------------------------------------
+def _print(console, table: Table) -> None:
+    from rich.table import Table as RichTable
+    title, headers, rows, note = table
+    t = RichTable(title=title, title_justify="left", caption=note, caption_justify="left")
+    for h in headers:
+        t.add_column(h)
+    for r in rows:
+        t.add_row(*r)
+    console.print(t)
+
+
+def _printer(key, fn):
+    def p(console, res):
+        if key in res:
+            _print(console, fn(res))
+    return p
+
+
+print_theta = _printer("theta", theta_rows)
+print_table1 = _printer("direction_error", table1_rows)
+print_batch_size = _printer("batch_size", batch_size_rows)
+print_reproduction = _printer("reproduction", reproduction_rows)
+print_noise = _printer("noise", noise_rows)
+print_friction = _printer("friction", friction_rows)
+print_speed = _printer("speed", speed_rows)
+
+
+# ---- files -------------------------------------------------------------------------------------
+def _md_table(table: Table) -> str:
+    title, headers, rows, note = table
+    esc = lambda s: str(s).replace("|", "\\|")  # noqa: E731
+    lines = [f"## {title}", "", "| " + " | ".join(map(esc, headers)) + " |",
+             "|" + "---|" * len(headers)]
+    lines += ["| " + " | ".join(map(esc, r)) + " |" for r in rows]
+    return "\n".join(lines + ["", note, ""])
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items() if k != "trajectory"}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        return float(x) if math.isfinite(float(x)) else None
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x
+
+
+def write(results: dict, out: Path) -> None:
+    """``out``/results.json and ``out``/report.md."""
+    import mujoco
+
+    from learner import __version__
+    results["meta"] = {"date_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                       "comply_version": __version__, "mujoco": mujoco.__version__,
+                       "python": platform.python_version(), "cpu_count": os.cpu_count(),
+                       "command": results.get("command", "comply bench")}
+    (out / "results.json").write_text(json.dumps(_jsonable(results), indent=1))
+    cfg = results["config"]
+    parts = [f"# comply bench: the paper's claims in simulation ({cfg['name']} run)", "",
+             f"Made by `{results['meta']['command']}` on {results['meta']['date_utc']} "
+             f"(MuJoCo {results['meta']['mujoco']}, {results['meta']['cpu_count']} cores, "
+             f"{results['timings_s'].get('total', 0):.0f} s). Every demonstration is by the "
+             "simulated **scripted teacher** (seed "
+             f"{cfg['seed']}, force-direction noise {cfg['noise_deg']:g}° unless stated, "
+             f"{cfg['n_demos']} demonstrations per setup); the paper's numbers, from a human "
+             "teacher on a KUKA LWR4+, are shown beside ours and labelled.", ""]
+    if results["missing"]:
+        parts += ["**Not measured in this run:**", ""]
+        parts += [f"- {m['section']}: {m['reason']}" for m in results["missing"]]
+        parts.append("")
+    if "demonstrations" in results:
+        parts += ["Demonstrations: " + "; ".join(
+            f"{k} {v['n']} ran ({v['reached_goal']} reached the goal"
+            + (f", {len(v['failed'])} could not run" if v["failed"] else "") + ")"
+            for k, v in results["demonstrations"].items()) + ".", ""]
+    for key, fn in SECTIONS:
+        if key in results:
+            parts.append(_md_table(fn(results)))
+            fig = {"direction_error": "table1", "theta": "theta"}.get(key, key)
+            if fig in results["figures"]:
+                parts += [f"![{key}]({results['figures'][fig]})", ""]
+    (out / "report.md").write_text("\n".join(parts))
+
+
+def write_rerun(folder, repro: dict, specs: dict, demos: dict) -> list[str]:
+    """One Rerun recording per scene: the batch it learned from, its spec and every replay."""
+    from app.recording import write_rrd
+    from scenes.registry import scene_info
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for scene, r in repro.items():
+        replays = [(st["trajectory"], st["success"]) for st in r["starts"]
+                   if st.get("trajectory") is not None and st["controller"] == "impedance"]
+        path = write_rrd(folder / f"replays-{scene}.rrd", list(demos[scene]), replays=replays,
+                         spec=specs[scene], origin=scene_info(scene).goal)
+        paths.append(str(path))
+    return paths

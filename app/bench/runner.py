@@ -1,0 +1,161 @@
+"""Run every section of the bench in order and hand the results to :mod:`app.bench.report`.
+
+A section that cannot run (for example a part of :mod:`scenes` that is missing) is recorded under
+``missing`` with the reason, and the sections that do not depend on it still run: the report says
+what was not measured rather than inventing it.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from pathlib import Path
+
+from learner.errors import ComplyError
+
+from . import parallel, plots, report
+from .batch_size import batch_size_sweep
+from .config import PAPER, SETUPS, BenchConfig
+from .demos import generate
+from .friction import friction_sweep
+from .noise import noise_sweep
+from .reproduction import reproduction
+from .speed import learning_time, replay_rate, step_rates
+from .table1 import table1
+from .theta import calibration, chosen_threshold, theta_result
+
+SECTION_TABLE1 = 1
+
+
+class _Sections:
+    """Runs sections, timing each and catching what makes one impossible."""
+
+    def __init__(self, results: dict, console):
+        self.results = results
+        self.console = console
+
+    def run(self, key: str, fn):
+        t0 = time.perf_counter()
+        try:
+            value = fn()
+        except (ImportError, AttributeError, ComplyError, ValueError, RuntimeError) as exc:
+            reason = f"{type(exc).__name__}: {exc}"
+            self.results["missing"].append({"section": key, "reason": reason,
+                                            "trace": traceback.format_exc(limit=3)})
+            self.console.print(f"[red]{key}: not measured ({reason})[/red]")
+            value = None
+        self.results["timings_s"][key] = round(time.perf_counter() - t0, 2)
+        return value
+
+
+def run_bench(cfg: BenchConfig, out_dir: str | Path, console=None,
+              command: str = "comply bench") -> dict:
+    """Run the bench with ``cfg``, write ``out_dir``/report.md, results.json and the PNGs."""
+    from rich.console import Console
+    console = console or Console()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    results: dict = {"config": cfg.to_dict(), "paper": PAPER, "missing": [], "timings_s": {},
+                     "figures": {}, "command": command}
+    sec = _Sections(results, console)
+    specs: dict = {}
+    t_start = time.perf_counter()
+    try:
+        # ---- demonstrations for Table I, Fig. 5, batch size, reproduction ----------------------
+        sets_list = sec.run("demonstrations", lambda: generate(
+            [(s, cfg.n_demos, cfg.noise_deg, (cfg.seed, SECTION_TABLE1, k))
+             for k, s in enumerate(SETUPS)], cfg.workers, "demonstrations"))
+        sets = {s.setup.name: s for s in sets_list or []}
+        results["demonstrations"] = {
+            name: {"scene": s.setup.scene, "style": s.setup.style, "n": len(s.demos),
+                   "failed": list(s.failed), "reached_goal": s.reached_goal,
+                   "noise_deg": s.noise_deg,
+                   "mean_duration_s": (sum(d.duration for d in s.demos) / len(s.demos)
+                                       if s.demos else None)}
+            for name, s in sets.items()}
+
+        # ---- Fig. 5 first: its threshold is the one the other sections use --------------------
+        cal = None
+        if "valley-direct" in sets and "valley-indirect" in sets:
+            cal = sec.run("theta", lambda: calibration(sets["valley-direct"],
+                                                       sets["valley-indirect"], cfg.batch_size))
+        threshold, why = chosen_threshold(cal) if cal is not None else (8.4, "the paper's 8.4")
+        results["theta_threshold_used"] = {"value": threshold, "why": why}
+        if cal is not None:
+            results["theta"] = theta_result(cal)
+            results["figures"]["theta"] = plots.theta_histogram(results["theta"],
+                                                                out / "fig5_theta.png").name
+            report.print_theta(console, results)
+
+        if sets:
+            t1 = sec.run("table1", lambda: table1(sets, cfg.batch_size, threshold))
+            if t1:
+                results["direction_error"] = t1
+                results["figures"]["table1"] = plots.table1_bars(t1, out / "table1.png").name
+                report.print_table1(console, results)
+
+            bs = sec.run("batch_size", lambda: batch_size_sweep(sets, cfg.batch_sizes, threshold))
+            if bs:
+                results["batch_size"] = bs
+                results["figures"]["batch_size"] = plots.batch_size_plot(
+                    bs, out / "batch_size.png").name
+                report.print_batch_size(console, results)
+
+            rep = sec.run("reproduction", lambda: reproduction(
+                sets, cfg.grid, cfg.batch_size, threshold, cfg.workers,
+                keep_trajectories=cfg.rerun is not None))
+            if rep:
+                specs = {scene: r.pop("spec_object") for scene, r in rep.items()}
+                demos_used = {scene: r.pop("demos") for scene, r in rep.items()}
+                results["reproduction"] = rep
+                results["figures"]["reproduction"] = plots.reproduction_map(
+                    rep, out / "reproduction_map.png").name
+                report.print_reproduction(console, results)
+                if cfg.rerun:
+                    sec.run("rerun", lambda: report.write_rerun(cfg.rerun, rep, specs, demos_used))
+
+        # ---- teacher noise ----------------------------------------------------------------------
+        nz = sec.run("noise", lambda: noise_sweep(cfg.noise_levels, cfg.noise_setups,
+                                                  cfg.noise_demos, cfg.batch_size, threshold,
+                                                  cfg.seed, cfg.workers))
+        if nz:
+            results["noise"] = nz
+            results["figures"]["noise"] = plots.noise_plot(nz, out / "noise.png").name
+            report.print_noise(console, results)
+
+        # ---- friction -----------------------------------------------------------------------
+        if sets and results.get("reproduction"):
+            fr = sec.run("friction", lambda: friction_sweep(specs, cfg.friction_scenes,
+                                                            cfg.frictions, cfg.friction_starts,
+                                                            cfg.seed, cfg.workers))
+            if fr:
+                results["friction"] = fr
+                results["figures"]["friction"] = plots.friction_plot(fr, out / "friction.png").name
+                report.print_friction(console, results)
+
+        # ---- speed ------------------------------------------------------------------------------
+        if specs:
+            spec = specs.get("funnel") or next(iter(specs.values()))
+            speed: dict = {}
+            st = sec.run("speed_steps", lambda: step_rates(spec, "funnel", cfg.speed_steps))
+            if st:
+                speed.update(st)
+            rr_ = sec.run("speed_replays", lambda: replay_rate(spec, "funnel", cfg.speed_replays,
+                                                               cfg.workers, cfg.seed))
+            if rr_:
+                speed["replays"] = rr_
+                speed["replays_per_s"] = rr_["replays_per_s"]
+            all_demos = [d for s in sets.values() for d in s.demos]
+            lt = sec.run("speed_learning", lambda: learning_time(all_demos, cfg.learn_demos))
+            if lt:
+                speed["learning"] = lt
+                speed["learn_s_per_1000_demos"] = lt["s_per_1000_demos"]
+            results["speed"] = speed
+            report.print_speed(console, results)
+    finally:
+        parallel.shutdown()
+    results["timings_s"]["total"] = round(time.perf_counter() - t_start, 1)
+    report.write(results, out)
+    console.print(f"wrote {out / 'report.md'}, {out / 'results.json'} and "
+                  f"{len(results['figures'])} figures in {results['timings_s']['total']:.0f} s")
+    return results
