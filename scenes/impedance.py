@@ -28,9 +28,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .frames import R_TOOL_DOWN, orientation_error
+from .frames import R_TOOL_DOWN
 from .robot import N_JOINTS
-from .teaching import task_torques
+from .teaching import TaskSpace, small_rotation_error
 
 K_PAPER = 500.0  # [N/m] the paper's k (Eq. 10-11)
 DAMPING_RATIO = 0.7  # the paper's d_FRI, read as a damping ratio
@@ -67,6 +67,7 @@ class ImpedanceController:
         self.d = d / np.linalg.norm(d)
         self.speed = float(speed)
         self.params = params
+        self._damping, self._k_rot, self._c_rot = params.damping, params.k_rot, params.c_rot
         self.R_hold = np.asarray(R_hold, dtype=float)
         self.anchor = np.zeros(3)  # x* [m]
         self.cartesian_force = np.zeros(3)  # [N] K (x* - x) - D ẋ of the last step
@@ -85,6 +86,8 @@ class ImpedanceController:
         return cls(k * np.eye(3), direction, speed, params)
 
     def reset(self, sim) -> None:
+        self.task = TaskSpace(sim.kin)
+        self.task.update(sim.data.qpos[:N_JOINTS], sim.data.qvel[:N_JOINTS])
         self.anchor = sim.tip_position()
         self.q_posture = sim.q
         self.holding = False
@@ -98,18 +101,17 @@ class ImpedanceController:
         p = self.params
         data = sim.data
         q, qd = data.qpos[:N_JOINTS], data.qvel[:N_JOINTS]
-        kin = sim.kin
-        kin.update(q)
-        x = kin.tip_position()
-        if sim.control_tick:  # Eq. 12 at 100 Hz, with the stopping rule
+        tick = sim._step_count % sim._steps_per_sample == 0  # sim.control_tick, inlined
+        ts = self.task
+        ts.update(q, qd)
+        x = ts.x
+        if tick:  # Eq. 12 at 100 Hz, with the stopping rule
+            ts.refresh_posture(q, qd, self.q_posture, p.k_null, p.c_null)
             self.holding = self.push(x) >= p.push_limit
             if not self.holding:
-                self.anchor = self.anchor + self.d * self.speed * sim.control_period
-        J = kin.jacobian()
-        twist = J @ qd
-        F = self.K @ (self.anchor - x) - p.damping * twist[:3]  # Eq. 8
+                self.anchor = self.anchor + self.d * (self.speed * sim.control_period)
+        twist = ts.twist
+        F = self.K @ (self.anchor - x) - self._damping * twist[:3]  # Eq. 8
         self.cartesian_force = F
-        M = p.k_rot * orientation_error(self.R_hold, kin.tip_rotation()) - p.c_rot * twist[3:]
-        tau = kin.nonlinear(q, qd) + task_torques(kin, q, qd, F, M, self.q_posture, p.k_null,
-                                                  p.c_null)
-        data.ctrl[:N_JOINTS] = tau
+        M = self._k_rot * small_rotation_error(self.R_hold, ts.R) - self._c_rot * twist[3:]
+        data.ctrl[:N_JOINTS] = sim.kin.nonlinear(q, qd) + ts.torques(F, M)

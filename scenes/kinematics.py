@@ -49,12 +49,12 @@ class Kinematics:
                                     pin.LOCAL_WORLD_ALIGNED)
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
-        """Generalised gravity torque g(q) (7,) [N·m]."""
-        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+        """Generalised gravity torque g(q) (7,) [N·m] (a view into pinocchio's data)."""
+        return pin.computeGeneralizedGravity(self.model, self.data, q)
 
     def nonlinear(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Coriolis, centrifugal and gravity torques (7,) [N·m] (f_dyn of Eq. 8)."""
-        return pin.nonLinearEffects(self.model, self.data, q, v).copy()
+        """Coriolis, centrifugal and gravity torques (7,) [N·m] (f_dyn of Eq. 8; a view)."""
+        return pin.nonLinearEffects(self.model, self.data, q, v)
 
     def forward(self, q) -> tuple[np.ndarray, np.ndarray]:
         """Tip position (3,) [m] and rotation (3, 3) at ``q``."""

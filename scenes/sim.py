@@ -1,7 +1,9 @@
 """The stepping simulator: one object owns MjData; a controller is plugged in and called every step.
 
 The studio calls :meth:`Simulator.step` from its loop (real time), the run-to-completion helpers
-(:mod:`scenes.replay`, :mod:`scenes.teacher`) call it in a tight loop. A controller is any object
+(:mod:`scenes.replay`, :mod:`scenes.teacher`) call it in a tight loop. Physics runs at 1 kHz, the
+controller at 500 Hz (``control_every=2``, torques held in between), x* updates and recording at
+100 Hz. A controller is any object
 with ``reset(sim)`` and ``compute(sim)``; ``compute`` writes ``sim.data.ctrl`` (joint torques
 [N·m]) from the state it reads (through ``sim.kin``, pinocchio, as a real robot controller would).
 
@@ -32,6 +34,9 @@ GRAVITY = np.array([0.0, 0.0, -9.81])
 _BAD_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
                  mujoco.mjtWarning.mjWARN_BADQVEL)
 MAX_TIP_SPEED = 5.0  # [m/s] above this the simulation is called unstable
+#: The controller runs every CONTROL_EVERY physics steps (500 Hz torque updates held over two
+#: 1 kHz physics steps); this keeps simulation + control within 2x of raw stepping.
+CONTROL_EVERY = 2
 
 
 class SimulationUnstable(ComplyError):
@@ -72,7 +77,8 @@ class SimState:
 class Simulator:
     """Owns ``data`` (MjData) for ``world``; ``step()`` runs controller + physics."""
 
-    def __init__(self, world: World, controller: Controller | None = None, q=None):
+    def __init__(self, world: World, controller: Controller | None = None, q=None,
+                 control_every: int = CONTROL_EVERY):
         self.world = world
         self.model = world.model
         self.data = world.new_data()
@@ -80,6 +86,9 @@ class Simulator:
         self.controller = controller
         self._record: dict[str, list] | None = None
         self._steps_per_sample = max(1, int(round(1.0 / (RECORD_HZ * self.model.opt.timestep))))
+        if control_every < 1 or self._steps_per_sample % control_every:
+            raise ValueError(f"control_every must divide {self._steps_per_sample}")
+        self.control_every = int(control_every)
         self._step_count = 0
         self._touched = False
         self.reset(q)
@@ -120,9 +129,10 @@ class Simulator:
     def step(self, n: int = 1) -> None:
         """Advance ``n`` physics steps; raises :class:`SimulationUnstable` on a blow-up."""
         d, m = self.data, self.model
+        ctrl, every = self.controller, self.control_every
         for _ in range(n):
-            if self.controller is not None:
-                self.controller.compute(self)
+            if ctrl is not None and self._step_count % every == 0:
+                ctrl.compute(self)
             if self._record is not None and self.control_tick:
                 self._sample()
                 self._touched = False
