@@ -54,14 +54,15 @@ class BenchConfig:
     batch_sizes: tuple[int, ...] = (2, 3, 4, 5)
     noise_deg: float = 5.0  # scripted teacher's force-direction noise for every section but noise
     noise_levels: tuple[float, ...] = (0.0, 2.0, 5.0, 10.0, 15.0, 20.0)
-    noise_demos: int = 16  # per level and setup
+    noise_demos: int = 20  # per level and setup
     noise_setups: tuple[str, ...] = ("valley-direct", "valley-indirect", "funnel")
-    grid: int = 7  # reproduction starts: grid × grid over the start plane
+    grid: int = 11  # reproduction starts: grid × grid over the start plane
+    reproduction_scenes: tuple[str, ...] = tuple(REPRODUCTION_SCENES)
     frictions: tuple[float, ...] = (0.1, 0.3, 0.5, 0.7, 0.85, 0.95, 1.05, 1.15, 1.3, 1.5)
-    friction_starts: int = 6  # valid starts per friction value and scene
+    friction_starts: int = 10  # valid starts per friction value and scene
     friction_scenes: tuple[str, ...] = ("valley", "funnel")
     speed_steps: int = 5000  # physics steps timed per speed measurement
-    speed_replays: int = 16  # replays timed on all workers
+    speed_replays: int = 32  # replays timed on all workers
     learn_demos: int = 1000  # learning time measured over this many demonstrations
     workers: int = 2
     rerun: str | None = None  # folder for Rerun recordings of the replays
@@ -73,17 +74,17 @@ class BenchConfig:
 
     @classmethod
     def quick(cls, **kw) -> "BenchConfig":
-        return replace(cls(name="quick", n_demos=12, noise_levels=(0.0, 5.0, 15.0), noise_demos=8,
-                           noise_setups=("valley-direct", "funnel"), grid=4,
-                           frictions=(0.3, 0.7, 0.95, 1.05, 1.3), friction_starts=2,
+        return replace(cls(name="quick", n_demos=16, noise_levels=(0.0, 5.0, 15.0), noise_demos=8,
+                           grid=5, frictions=(0.3, 0.7, 0.95, 1.05, 1.3), friction_starts=3,
                            speed_steps=2000, speed_replays=4, learn_demos=1000), **kw)
 
     @classmethod
     def tiny(cls, **kw) -> "BenchConfig":
         """For tests: every section runs, on a handful of simulations."""
-        return replace(cls(name="tiny", n_demos=8, batch_sizes=(2, 4), noise_levels=(0.0, 10.0),
+        return replace(cls(name="tiny", n_demos=4, batch_sizes=(2, 4), noise_levels=(0.0, 10.0),
                            noise_demos=4, noise_setups=("valley-direct",), grid=3,
-                           frictions=(0.5, 1.3), friction_starts=1, friction_scenes=("valley",),
+                           reproduction_scenes=("funnel",),
+                           frictions=(0.5, 1.3), friction_starts=1, friction_scenes=("funnel",),
                            speed_steps=300, speed_replays=2, learn_demos=40), **kw)
 
     def to_dict(self) -> dict:

@@ -9,16 +9,20 @@ is the scripted teacher's "human-equivalent" noise.
 
 from __future__ import annotations
 
+from learner.errors import LearningError
+
 from .config import SETUP_BY_NAME
 from .demos import generate, mean_std
 from .table1 import direction_errors, expected
+from .theta import calibration, theta_result
 
 SECTION = 5  # seed component of this section
 
 
 def noise_sweep(levels, setups, n_demos: int, batch_size: int, theta_threshold: float,
                 seed: int, workers: int) -> dict:
-    """``{setup: {level: {estimator: {mean, std, axes_correct}}}}`` plus the demos' goal rate."""
+    """``{"setups": {setup: {level: {estimator: {mean, std, axes_correct}}}}, "theta": {level:
+    {min_direct, max_indirect, threshold, separable}}}``."""
     requests = [(SETUP_BY_NAME[s], n_demos, float(lv), (seed, SECTION, k, j))
                 for k, s in enumerate(setups) for j, lv in enumerate(levels)]
     sets = generate(requests, workers, "teacher noise")
@@ -32,4 +36,17 @@ def noise_sweep(levels, setups, n_demos: int, batch_size: int, theta_threshold: 
             row[est] = {**mean_std(errs), "axes_correct": (sum(a == n_expected for a in axes)
                                                           / len(axes) if axes else None)}
         out.setdefault(setup.name, {})[f"{level:g}"] = row
-    return out
+    # θ of direct against indirect at each level (Fig. 5's separation), when both were run
+    by = {(setup.name, level): ds for (setup, _n, level, _s), ds in zip(requests, sets)}
+    theta_by_level = {}
+    for level in levels:
+        d, i = by.get(("valley-direct", float(level))), by.get(("valley-indirect", float(level)))
+        if d is None or i is None:
+            continue
+        try:
+            t = theta_result(calibration(d, i, batch_size))
+        except LearningError:
+            continue
+        theta_by_level[f"{level:g}"] = {k: t[k] for k in ("min_direct", "max_indirect",
+                                                           "threshold", "separable")}
+    return {"setups": out, "theta": theta_by_level}

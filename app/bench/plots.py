@@ -150,7 +150,7 @@ def reproduction_map(repro: dict, path) -> Path:
 def noise_plot(noise: dict, path) -> Path:
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
-    for s, rows in noise.items():
+    for s, rows in noise["setups"].items():
         lv = [float(k) for k in rows]
         for est, ls in (("robust", "o-"), ("paper", "s--")):
             m = [rows[k][est]["mean"] for k in rows]

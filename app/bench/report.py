@@ -114,7 +114,8 @@ def reproduction_rows(res: dict) -> Table:
 
 
 def noise_rows(res: dict) -> Table:
-    nz = res["noise"]
+    th = res["noise"].get("theta", {})
+    nz = res["noise"]["setups"]
     levels = list(next(iter(nz.values())))
     headers = ["setup"] + [f"{lv}° robust" for lv in levels] + [f"{lv}° Eq. 6" for lv in levels] \
         + ["paper"]
@@ -128,6 +129,15 @@ def noise_rows(res: dict) -> Table:
     for s, r in nz.items():
         rows_acc.append([f"{s}: axes right"] + [_pct(r[lv]["robust"]["axes_correct"])
                                                 for lv in levels] + [""] * len(levels) + [""])
+    if th:
+        def sep(lv):
+            t = th.get(lv)
+            if not t:
+                return "–"
+            return (f"{'yes' if t['separable'] else 'NO'}: {_f(t['max_indirect'], '.0f', 'inf')}"
+                    f" vs {_f(t['min_direct'], '.0f', 'inf')}")
+        rows_acc.append(["θ separable (max indirect vs min direct)"] + [sep(lv) for lv in levels]
+                        + [""] * len(levels) + ["yes: 5.4 vs 11.4"])
     note = ("Direction error [deg], batches of 4, against the scripted teacher's force-direction "
             "noise (tilt |N(0, σ)| plus a ±σ/3 wander); the paper's column is the human teacher.")
     return ("Teacher noise", headers, rows + rows_acc, note)

@@ -79,11 +79,13 @@ def _summary(results: list[dict]) -> dict:
 
 
 def reproduction(sets: dict[str, DemoSet], grid: int, batch_size: int, theta_threshold: float,
-                 workers: int, keep_trajectories: bool = False) -> dict:
+                 workers: int, keep_trajectories: bool = False,
+                 scenes=tuple(REPRODUCTION_SCENES)) -> dict:
     """``{scene: {spec, impedance: {...}, stiff: {...}, starts: [...]}}``; rates over the inside
     starts, with the outside and margin starts beside."""
     specs, tasks = {}, []
-    for scene, setup_name in REPRODUCTION_SCENES.items():
+    for scene in scenes:
+        setup_name = REPRODUCTION_SCENES[scene]
         if setup_name not in sets:
             continue
         spec, batch = learn_scene_spec(sets[setup_name], batch_size, theta_threshold)

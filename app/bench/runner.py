@@ -51,8 +51,10 @@ class _Sections:
 def run_bench(cfg: BenchConfig, out_dir: str | Path, console=None,
               command: str = "comply bench") -> dict:
     """Run the bench with ``cfg``, write ``out_dir``/report.md, results.json and the PNGs."""
+    import sys
+
     from rich.console import Console
-    console = console or Console()
+    console = console or (Console() if sys.stdout.isatty() else Console(width=160))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     results: dict = {"config": cfg.to_dict(), "paper": PAPER, "missing": [], "timings_s": {},
@@ -103,7 +105,7 @@ def run_bench(cfg: BenchConfig, out_dir: str | Path, console=None,
 
             rep = sec.run("reproduction", lambda: reproduction(
                 sets, cfg.grid, cfg.batch_size, threshold, cfg.workers,
-                keep_trajectories=cfg.rerun is not None))
+                keep_trajectories=cfg.rerun is not None, scenes=cfg.reproduction_scenes))
             if rep:
                 specs = {scene: r.pop("spec_object") for scene, r in rep.items()}
                 demos_used = {scene: r.pop("demos") for scene, r in rep.items()}

@@ -1,0 +1,96 @@
+"""``comply bench`` on a tiny configuration: every section runs, the files hold what they promise.
+
+One run of ``comply bench --tiny`` (a handful of simulated demonstrations and replays on two
+workers) is shared by the tests of this module; the numbers are checked for sanity, not speed.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import run_comply
+
+
+@pytest.fixture(scope="module")
+def bench_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    r = run_comply("bench", "--tiny", "--out", out / "report", "--rerun", out / "rrd")
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    return out, r
+
+
+@pytest.fixture(scope="module")
+def results(bench_run):
+    out, _r = bench_run
+    return json.loads((out / "report" / "results.json").read_text())
+
+
+def test_results_json_has_the_promised_keys(results):
+    assert results["missing"] == []
+    for setup in ("valley-direct", "valley-indirect", "funnel", "funnel-tilted"):
+        for est in ("robust", "paper"):
+            e = results["direction_error"][setup][est]
+            assert set(e) >= {"mean", "std"}
+            assert 0.0 <= e["mean"] <= 180.0
+    assert set(results["theta"]) >= {"min_direct", "max_indirect", "threshold"}
+    for scene, r in results["reproduction"].items():
+        for ctrl in ("impedance", "stiff"):
+            assert 0.0 <= r[ctrl]["success_rate"] <= 1.0
+            assert "outside" in r[ctrl]
+    assert results["speed"]["sim_steps_per_s"] > 0
+    assert results["speed"]["raw_mj_step_per_s"] > 0
+
+
+def test_the_robust_direction_is_close_to_straight_down_in_the_valley(results):
+    # The scripted teacher pushes straight down with a few degrees of noise.
+    assert results["direction_error"]["valley-direct"]["robust"]["mean"] < 15.0
+
+
+def test_paper_numbers_are_shown_beside_ours_not_instead(results):
+    assert results["paper"]["theta"]["threshold"] == 8.4
+    assert results["theta"]["threshold"] != results["paper"]["theta"]["threshold"]
+
+
+def test_learned_impedance_reaches_the_funnel_bottom_from_inside(results):
+    assert results["reproduction"]["funnel"]["impedance"]["success_rate"] > 0.5
+
+
+def test_report_and_figures_are_written(bench_run, results):
+    out, r = bench_run
+    report = (out / "report" / "report.md").read_text()
+    for title in ("Table I", "Fig. 5", "Batch size", "Reproduction", "Teacher noise",
+                  "Friction (Eq. 13)", "Speed"):
+        assert f"## {title}" in report
+    assert "paper" in report
+    for name in results["figures"].values():
+        png = out / "report" / name
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "Table I" in r.stdout  # the tables are printed too
+    assert list((out / "rrd").glob("*.rrd"))
+
+
+def test_friction_sweep_marks_eq_13s_prediction(results):
+    fr = results["friction"]["funnel"]
+    assert fr["mu_predicted"] == pytest.approx(np.tan(np.deg2rad(fr["alpha_deg"])))
+    assert [p["predicted_slides"] for p in fr["points"]] == [p["mu"] < fr["mu_predicted"]
+                                                             for p in fr["points"]]
+
+
+def test_grid_starts_are_classed_against_the_scene_region():
+    from app.bench.reproduction import grid_starts
+    from scenes.registry import scene_info
+    region = scene_info("funnel").start_region
+    starts = grid_starts("funnel", 5)
+    assert len(starts) == 25
+    classes = {c for _p, c, _uv in starts}
+    assert classes == {"inside", "outside", "margin"}
+    for p, c, _uv in starts:
+        assert (c == "inside") == region.contains(p) or c == "margin"
+
+
+def test_bench_rejects_bad_workers():
+    r = run_comply("bench", "--workers", "0")
+    assert r.returncode == 2 and "workers" in r.stderr
