@@ -126,8 +126,9 @@ def add_fixture(spec: mujoco.MjSpec, info: SceneInfo) -> None:
     _KINDS[info.kind](body, g, info.friction)
 
 
-def add_floor_and_light(spec: mujoco.MjSpec) -> None:
+def add_floor_and_light(spec: mujoco.MjSpec, friction: float = 0.25) -> None:
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2, 2, 0.1],
-                            rgba=(0.3, 0.32, 0.35, 1), contype=FIXTURE_CONTYPE,
+                            rgba=(0.3, 0.32, 0.35, 1), friction=[friction, 0.005, 0.0001],
+                            contype=FIXTURE_CONTYPE,
                             conaffinity=FIXTURE_CONAFFINITY)
     spec.worldbody.add_light(name="sun", pos=[0.5, -0.5, 2.0], dir=[0, 0.3, -1])

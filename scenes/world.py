@@ -85,7 +85,7 @@ def world_spec(info: SceneInfo, timestep: float = TIMESTEP) -> mujoco.MjSpec:
     spec.option.gravity = [0, 0, -9.81]
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.impratio = 1.0
-    add_floor_and_light(spec)
+    add_floor_and_light(spec, info.friction)
     add_fixture(spec, info)
     add_robot(spec.worldbody)
     add_actuators_and_sensors(spec)
