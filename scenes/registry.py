@@ -177,7 +177,7 @@ class SceneInfo:
 VALLEY = dict(half_width=0.07, length=0.30, base=0.01)  # 45° plates, bottom line along y
 FUNNEL = dict(rim_radius=0.06, bottom_radius=0.006, base=0.01, half_angle_deg=45.0)
 GROOVE = dict(half_width=0.035, wall_angle_deg=60.0, length=0.24, base=0.01)  # V along x
-HOLE = dict(chamfer_radius=0.03, hole_radius=0.0056, hole_depth=0.015, base=0.01)
+HOLE = dict(chamfer_radius=0.03, hole_radius=0.0065, hole_depth=0.015, base=0.01)
 
 
 def _valley(name: str, friction: float, **_) -> SceneInfo:

@@ -14,7 +14,7 @@ A demonstration, every 10 ms (100 Hz):
 3. ``style="indirect"`` adds a drift across the fixture (along the valley, around a funnel) of
    0.6-0.9 × the push speed from the touch until the tip is at the goal, toward and past the
    middle of the fixture, as in the paper's indirect valley trajectories;
-4. **stop** once the tip has been within the goal tolerance and still for 0.3 s (or at 8 s).
+4. **stop** once the tip has been within the goal tolerance and still for 0.15 s (or at 8 s).
 
 The recording (100 Hz) holds t, x, f (tared sensor, world), contact flags and the channels
 ``spring_force``, ``anchor``, ``q``, ``quat_tool``, ``torque``.
@@ -32,7 +32,7 @@ from .teaching import SpringController, SpringParams
 from .world import World
 
 MAX_DEMO_TIME = 8.0  # [s]
-HOLD_TIME = 0.3  # [s]
+HOLD_TIME = 0.15  # [s]
 FOLLOW_TAU = 0.03  # [s] the hand follows the tool across the push direction
 TOUCH_FORCE = 1.0  # [N] the operator feels the contact
 RAMP_SPEED = 0.2  # [m/s] how fast the hand builds up pressure after the touch
