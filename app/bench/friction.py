@@ -1,10 +1,16 @@
 """Friction against Eq. 13: the tool slides down a wall only while tan(α) > μ.
 
-α is the angle between the push (the learned d, straight down) and the wall's surface, 45° for the
-valley plates and the funnel's walls (``SceneInfo.wall_angle_deg``), so Eq. 13 predicts success
-for μ < tan(45°) = 1 and sticking above. The spec is learned once at the default friction (the
-reproduction section's spec) and replayed with the tool's and fixture's friction set to each μ,
-from the same seeded valid starts, so only μ changes.
+For a push straight down on a wall sloped at 45° (the valley plates and the funnel's walls,
+``SceneInfo.wall_angle_deg``) α = 45°, so Eq. 13 predicts success for μ < tan(45°) = 1 and
+sticking above. The spec is learned once at the default friction (the reproduction section's spec)
+and replayed with the tool's and fixture's friction set to each μ, from the same seeded valid
+starts, so only μ changes.
+
+The learned d is not exactly straight down (Table I), and a tilt ε toward or away from the wall
+the tool lands on changes the angle to α ± ε. So beside the nominal line tan(45°) = μ each start
+also gets its own prediction: α_i is the angle between the learned d and the normal of the wall
+below the start (its sliding needs tan(α_i) > μ, tangential over normal force of a push along d),
+and the predicted success rate at μ is the fraction of starts with tan(α_i) > μ.
 """
 
 from __future__ import annotations
@@ -19,10 +25,33 @@ from .backend import ReplayTask, run_replay_task
 SECTION = 6
 
 
+def wall_normal(info, start) -> np.ndarray:
+    """Unit normal (3,), out of the wall, of the wall below ``start`` (valley plate or funnel
+    wall), from the registry's start region: the wall slopes by ``wall_angle_deg`` away from the
+    plane perpendicular to the expected direction."""
+    region = info.start_region
+    a = np.deg2rad(info.wall_angle_deg)
+    r = np.asarray(start, dtype=float) - region.center
+    r = r - (r @ region.axis) * region.axis
+    if region.shape == "box":  # a valley: the plate on the start's side of the bottom line
+        outward = np.sign(r @ region.u_dir) * region.u_dir
+    else:  # a funnel: radially outward
+        outward = r / max(np.linalg.norm(r), 1e-9)
+    return -np.sin(a) * outward + np.cos(a) * region.axis
+
+
+def push_angle_deg(direction, info, start) -> float:
+    """α_i [deg]: the angle between a push along ``direction`` and the wall's normal (into it)."""
+    n = wall_normal(info, start)
+    d = np.asarray(direction, dtype=float)
+    c = float(-(d @ n)) / np.linalg.norm(d)
+    return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
+
+
 def friction_sweep(specs: dict, scenes, frictions, n_starts: int, seed: int,
                    workers: int) -> dict:
     """``{scene: {"alpha_deg", "mu_predicted", "points": [{mu, success_rate, n}]}}``."""
-    tasks = []
+    tasks, alphas = [], {}
     for k, scene in enumerate(scenes):
         if scene not in specs:
             continue
@@ -32,6 +61,7 @@ def friction_sweep(specs: dict, scenes, frictions, n_starts: int, seed: int,
         for i in range(n_starts):
             side = 1 if i % 2 == 0 else -1
             starts.append(info.sample_starts(rng, 1, valid=True, side=side)[0])
+        alphas[scene] = [push_angle_deg(specs[scene].direction, info, p) for p in starts]
         for mu in frictions:
             for i, p in enumerate(starts):
                 tasks.append(ReplayTask(scene, specs[scene], tuple(p), None, friction=float(mu),
@@ -48,10 +78,16 @@ def friction_sweep(specs: dict, scenes, frictions, n_starts: int, seed: int,
             rs = [r for r in results if r["tag"][0] == scene and r["tag"][1] == float(mu)]
             ok = sum(r["success"] for r in rs)
             err = [r["goal_distance"] for r in rs if r["ran"]]
+            a_i = np.deg2rad(np.array(alphas[scene]))
+            pred = [bool(np.tan(a_i[r["tag"][2]]) > mu) for r in rs]
+            agree = sum(p == bool(r["success"]) for p, r in zip(pred, rs))
             pts.append({"mu": float(mu), "n": len(rs), "success": int(ok),
                         "success_rate": ok / len(rs) if rs else None,
                         "median_final_error_mm": 1e3 * float(np.median(err)) if err else None,
-                        "predicted_slides": bool(np.tan(np.deg2rad(alpha)) > mu)})
+                        "predicted_slides": bool(np.tan(np.deg2rad(alpha)) > mu),
+                        "predicted_rate_learned_d": float(np.mean(pred)) if pred else None,
+                        "agreement_learned_d": agree / len(rs) if rs else None})
         out[scene] = {"alpha_deg": alpha, "mu_predicted": float(np.tan(np.deg2rad(alpha))),
+                      "alpha_learned_d_deg": [float(a) for a in alphas[scene]],
                       "points": pts}
     return out

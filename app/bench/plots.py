@@ -173,11 +173,17 @@ def friction_plot(fric: dict, path) -> Path:
         mu = [p["mu"] for p in r["points"]]
         rate = [np.nan if p["success_rate"] is None else 100 * p["success_rate"]
                 for p in r["points"]]
-        ax.plot(mu, rate, "o-", color=COLORS.get(scene), label=f"{scene} (α = {r['alpha_deg']:g}°)")
+        ax.plot(mu, rate, "o-", color=COLORS.get(scene),
+                label=f"{scene}, measured (α = {r['alpha_deg']:g}°)")
+        if r.get("alpha_learned_d_deg"):
+            t = np.tan(np.deg2rad(np.array(r["alpha_learned_d_deg"])))
+            fine = np.linspace(min(mu), max(mu), 400)
+            ax.plot(fine, [100 * np.mean(t > m) for m in fine], ":", color=COLORS.get(scene),
+                    label=f"{scene}, Eq. 13 with the learned d per start")
     for scene, r in fric.items():
         ax.axvline(r["mu_predicted"], color="k", ls="--", lw=1)
     first = next(iter(fric.values()))
-    ax.text(first["mu_predicted"], 50, "  Eq. 13: tan(α) = μ", rotation=90, va="center",
+    ax.text(first["mu_predicted"] + 0.01, 50, "Eq. 13: tan(α) = μ", rotation=90, va="center",
             fontsize=8)
     ax.set_xlabel("friction coefficient μ (tool and fixture)")
     ax.set_ylabel("reproductions reaching the goal [%]")

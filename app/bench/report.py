@@ -50,7 +50,9 @@ def table1_rows(res: dict) -> Table:
             "down (valley, upward funnel) or the funnel's axis (tilted). `robust`: mean direction "
             "of v_f; `Eq. 6`: top eigenvector of the centred Σ_f, as printed. Axis count judged "
             f"with θ threshold {_f(res['theta_threshold_used']['value'], '.2f')} "
-            f"({res['theta_threshold_used']['why']}). Paper: human teacher on a KUKA LWR4+.")
+            f"({res['theta_threshold_used']['why']}; for the two valley sets this is in-sample, "
+            "the noise section judges it on fresh demonstrations). Paper: human teacher on a "
+            "KUKA LWR4+.")
     return ("Table I: direction error", ["setup", "batches", "ours, robust [deg]",
                                          "ours, Eq. 6 [deg]", "paper [deg]", "expected axes",
                                          "axis count right (robust)"], rows, note)
@@ -146,14 +148,24 @@ def noise_rows(res: dict) -> Table:
 def friction_rows(res: dict) -> Table:
     fr = res["friction"]
     mus = [p["mu"] for p in next(iter(fr.values()))["points"]]
-    headers = ["scene", "α", "Eq. 13 limit tan(α)"] + [f"μ={m:g}" for m in mus]
+    headers = ["scene", "", "α", "tan(α)"] + [f"μ={m:g}" for m in mus]
     rows = []
     for scene, r in fr.items():
-        rows.append([scene, f"{r['alpha_deg']:g}°", f"{r['mu_predicted']:.2f}"]
+        a = r.get("alpha_learned_d_deg") or [r["alpha_deg"]]
+        rows.append([scene, "measured: reached the goal", f"{r['alpha_deg']:g}°",
+                     f"{r['mu_predicted']:.2f}"]
                     + [f"{p['success']}/{p['n']}" + ("" if p["predicted_slides"] else "*")
                        for p in r["points"]])
+        rows.append(["", "Eq. 13 with the learned d", f"{min(a):.0f}..{max(a):.0f}°",
+                     f"{np.tan(np.deg2rad(min(a))):.2f}..{np.tan(np.deg2rad(max(a))):.2f}"]
+                    + [_pct(p.get("predicted_rate_learned_d")) for p in r["points"]])
+        rows.append(["", "agreement, start by start", "", ""]
+                    + [_pct(p.get("agreement_learned_d")) for p in r["points"]])
     note = ("Learned impedance from valid starts; the spec is learned at the default μ and "
-            "replayed at each μ. `*`: Eq. 13 predicts sticking (μ ≥ tan α). Figure: "
+            "replayed at each μ. `*`: Eq. 13 with the nominal α predicts sticking (μ ≥ tan α). "
+            "The second row predicts each start from α_i, the angle between the learned d and the "
+            "normal of the wall below it (d is a few degrees off straight down), and the third "
+            "says how often that prediction matched the outcome. Figure: "
             f"`{res['figures'].get('friction', '')}`.")
     return ("Friction (Eq. 13)", headers, rows, note)
 
