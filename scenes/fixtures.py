@@ -98,11 +98,11 @@ def build_groove(body, g, friction):
 
 
 def build_hole(body, g, friction):
-    """A cylindrical hole with a 45° chamfer and a flat top around it."""
+    """A cylindrical hole (narrower than the ball tip) with a 45° chamfer and a flat top."""
     rh, rc, depth = g["hole_radius"], g["chamfer_radius"], g["hole_depth"]
     top = depth + rc - rh
     add_ring(body, "hole_wall", rh, 0.0, rh, depth, friction, extend=(0.004, 0.0))
-    add_ring(body, "hole_chamfer", rh, depth, rc, top, friction, extend=(0.002, 0.0))
+    add_ring(body, "hole_chamfer", rh, depth, rc, top, friction)
     add_ring(body, "hole_top", rc, top, rc + 0.03, top, friction)
     _slab(body, "hole_floor", rc + 0.03, rc + 0.03, g["base"], friction)
 

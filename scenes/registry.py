@@ -177,7 +177,7 @@ class SceneInfo:
 VALLEY = dict(half_width=0.07, length=0.30, base=0.01)  # 45° plates, bottom line along y
 FUNNEL = dict(rim_radius=0.06, bottom_radius=0.006, base=0.01, half_angle_deg=45.0)
 GROOVE = dict(half_width=0.035, wall_angle_deg=60.0, length=0.24, base=0.01)  # V along x
-HOLE = dict(chamfer_radius=0.03, hole_radius=0.0065, hole_depth=0.015, base=0.01)
+HOLE = dict(chamfer_radius=0.03, hole_radius=0.003, hole_depth=0.015, base=0.01)
 
 
 def _valley(name: str, friction: float, **_) -> SceneInfo:
@@ -223,13 +223,14 @@ def _groove(name: str, friction: float, **_) -> SceneInfo:
 
 def _hole(name: str, friction: float, **_) -> SceneInfo:
     g = HOLE
-    floor = FIXTURE_ORIGIN + [0, 0, g["base"]]
-    goal = floor + [0, 0, TIP_RADIUS]
-    rim = floor + [0, 0, g["hole_depth"] + g["chamfer_radius"] - g["hole_radius"]]
+    edge = FIXTURE_ORIGIN + [0, 0, g["base"] + g["hole_depth"]]  # where chamfer meets hole
+    # the ball (radius > hole radius) seats on the hole's edge circle
+    goal = edge + [0, 0, np.sqrt(TIP_RADIUS**2 - g["hole_radius"] ** 2)]
+    rim = edge + [0, 0, g["chamfer_radius"] - g["hole_radius"]]
     region = StartRegion(rim, np.array([0, 0, 1.0]), np.array([1.0, 0, 0]),
                          g["chamfer_radius"] - 0.008, 0.0, "disk")
-    return SceneInfo(name, "Chamfered hole, 0.6 mm clearance (peg-in-hole)", "hole", goal, np.array([0, 0, -1.0]),
-                     2, region, 45.0, friction, opening_center=rim,
+    return SceneInfo(name, "Chamfered hole: the ball tip seats in a 6 mm hole", "hole", goal,
+                     np.array([0, 0, -1.0]), 2, region, 45.0, friction, opening_center=rim,
                      opening_radius=g["chamfer_radius"], geometry=dict(g))
 
 

@@ -55,6 +55,12 @@ def test_ray_along_expected_direction_hits_the_bottom_below_the_goal(name):
     hit = origin + dist * d
     # the ball rests one radius (point goals) or up to r/cos(wall) (V goals) above the surface
     gap = np.linalg.norm(info.goal - hit)
+    if info.kind == "hole":  # the ball seats on the edge of a hole narrower than itself
+        g = info.geometry
+        assert gap == pytest.approx(g["hole_depth"] + np.sqrt(TIP_RADIUS**2 - g["hole_radius"]**2),
+                                    abs=1e-4)
+        assert g["hole_radius"] < TIP_RADIUS
+        return
     assert TIP_RADIUS * 0.99 <= gap <= TIP_RADIUS / np.cos(np.deg2rad(info.wall_angle_deg)) + 1e-3
 
 

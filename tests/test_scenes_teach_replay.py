@@ -1,0 +1,102 @@
+"""Scripted teaching and reproduction: the learner recovers each scene's ground truth from the
+scripted teacher, and the learned spec reproduces the motion from starts inside the opening."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import learner
+from scenes.registry import SCENES
+from scenes.replay import run_replay
+from scenes.teacher import scripted_batch, scripted_demonstration
+from scenes.world import build_world
+
+CASES = [(name, "direct") for name in sorted(SCENES)] + [("valley", "indirect")]
+EXPECTED_AXES = {("valley", "indirect"): 2}
+MAX_DIRECTION_ERROR_DEG = 15.0
+
+
+@pytest.fixture(scope="module")
+def specs():
+    out = {}
+    for name, style in CASES:
+        world = build_world(name)
+        demos = scripted_batch(world, 8, seed=0, style=style)
+        out[name, style] = (world, demos, learner.learn(demos))
+    return out
+
+
+def _angle_deg(a, b) -> float:
+    return float(np.degrees(np.arccos(np.clip(a @ b, -1.0, 1.0))))
+
+
+def test_a_demonstration_holds_the_learner_record_at_100_hz():
+    world = build_world("funnel")
+    demo = scripted_demonstration(world, np.random.default_rng(5), noise_deg=5.0, side=1,
+                                  name="one")
+    assert np.allclose(np.diff(demo.t), 0.01)
+    assert demo.contact is not None and demo.contact.any() and not demo.contact[0]
+    for key, width in (("spring_force", 3), ("anchor", 3), ("q", 7), ("quat_tool", 4),
+                       ("torque", 3)):
+        assert demo.channels[key].shape == (demo.n_samples, width)
+    assert np.allclose(np.linalg.norm(demo.channels["quat_tool"], axis=1), 1.0)
+    assert demo.meta["scene"] == "funnel" and demo.meta["reached_goal"]
+    # pushing down into the funnel at the end: the tool exerts f_z < 0 on the world
+    assert demo.f[-1, 2] < -2.0
+    assert world.scene.goal_distance(demo.x[-1]) < world.scene.tolerance
+
+
+def test_noise_changes_the_demonstrations_and_seeds_repeat_them():
+    world = build_world("valley")
+    a = scripted_demonstration(world, np.random.default_rng(1), side=-1)
+    b = scripted_demonstration(world, np.random.default_rng(1), side=-1)
+    c = scripted_demonstration(world, np.random.default_rng(2), side=-1)
+    assert np.array_equal(a.x, b.x)
+    assert a.n_samples != c.n_samples or not np.allclose(a.x, c.x)
+    assert a.x[0, 0] < world.scene.goal[0]  # side -1 starts on the -x plate
+
+
+@pytest.mark.parametrize("case", CASES, ids=lambda c: "-".join(c))
+def test_the_learned_spec_gives_the_scenes_direction_and_axes(specs, case):
+    world, demos, spec = specs[case]
+    info = world.scene
+    assert sum(d.meta["reached_goal"] for d in demos) >= 7
+    assert _angle_deg(spec.direction, info.expected_direction) < MAX_DIRECTION_ERROR_DEG
+    assert spec.n_compliant_axes == EXPECTED_AXES.get(case, info.expected_compliant_axes)
+    if spec.n_compliant_axes == 1 and info.goal_axis is not None:
+        # the compliant axis lies across the groove, not along it
+        across = np.cross(info.goal_axis, info.expected_direction)
+        assert abs(spec.compliant_axes[0] @ across) > 0.9
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(SCENES))
+def test_replay_from_inside_the_opening_reaches_the_goal_and_from_outside_does_not(specs, name):
+    world, _, spec = specs[name, "direct"]
+    rng = np.random.default_rng(11)
+    for start in world.scene.sample_starts(rng, 2, valid=True):
+        r = run_replay(world, spec, start)
+        assert r.success, (start, r)
+        assert r.goal_distance <= world.scene.tolerance and r.settled
+    for start in world.scene.sample_starts(rng, 1, valid=False):
+        r = run_replay(world, spec, start)
+        assert not r.success, (start, r)
+
+
+def test_the_stiff_baseline_jams_where_compliance_succeeds(specs):
+    world, _, spec = specs["funnel", "direct"]
+    start = world.scene.opening_center + [0.03, 0.015, 0.03]  # well off the axis, inside
+    compliant = run_replay(world, spec, start)
+    stiff = run_replay(world, spec, start, baseline="stiff")
+    assert compliant.success
+    assert not stiff.success and stiff.goal_distance > 0.01
+    assert stiff.max_contact_force > 5.0  # it pushed, and stuck on the wall
+
+
+def test_the_stopping_rule_keeps_the_push_bounded(specs):
+    world, _, spec = specs["funnel", "direct"]
+    start = world.scene.opening_center + [0.0, 0.0, 0.03]
+    r = run_replay(world, spec, start, max_duration=6.0)
+    assert r.success and r.settled and r.duration < 6.0
+    assert r.max_contact_force < 40.0
