@@ -137,3 +137,18 @@ def test_an_unstable_simulation_is_stopped_and_reported(world):
     with pytest.raises(SimulationUnstable, match="unstable"):
         for _ in range(100):
             sim.step(10)
+
+
+@pytest.mark.parametrize("mu, slides", [(0.25, True), (1.3, False)])
+def test_eq13_a_45_degree_wall_slides_only_while_tan_alpha_exceeds_mu(mu, slides):
+    """Eq. 13: pushed straight down, the tip slides down a 45° plate iff tan(45°) = 1 > μ."""
+    from types import SimpleNamespace
+
+    from scenes.replay import run_replay
+
+    world = build_world("valley", friction=mu)
+    d = world.scene.expected_direction
+    # two compliant axes: only the push along d is stiff
+    spec = SimpleNamespace(stiffness=500.0 * np.outer(d, d), direction=d, speed=0.04)
+    r = run_replay(world, spec, world.scene.goal + [0.045, 0.0, 0.08], max_duration=6.0)
+    assert r.success == slides
