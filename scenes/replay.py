@@ -78,34 +78,62 @@ def make_controller(spec, baseline: str | None = None) -> ImpedanceController:
     raise ComplyError(f"baseline: expected 'stiff', got {baseline!r}")
 
 
+class ReplayRun:
+    """A replay that the caller steps: ``tick()`` advances one 100 Hz period (10 physics steps)
+    and updates the stopping bookkeeping; ``done`` tells when it has settled or timed out;
+    ``result()`` judges it. ``sim`` (the :class:`Simulator`) can be read between ticks."""
+
+    def __init__(self, world: World, spec, start, baseline: str | None = None,
+                 max_duration: float | None = None):
+        self.world = world
+        self.sim = Simulator(world)
+        self.start = np.asarray(start, dtype=float)
+        place_at_start(self.sim, self.start)
+        self.controller = make_controller(spec, baseline)
+        self.sim.set_controller(self.controller)
+        self.baseline = baseline
+        if max_duration is None:
+            travel = np.linalg.norm(world.scene.goal - self.start)
+            max_duration = min(30.0, 2.0 * travel / max(spec.speed, 1e-3) + 3.0)
+        self.max_duration = float(max_duration)
+        self._n_tick = int(round(self.sim.control_period / self.sim.dt))
+        self._still = 0.0
+        self.settled = False
+        self.max_contact_force = 0.0
+        self.trajectory: list[np.ndarray] = []
+
+    @property
+    def done(self) -> bool:
+        return self.settled or self.sim.t >= self.max_duration
+
+    def tick(self) -> None:
+        sim = self.sim
+        sim.step(self._n_tick)
+        self.trajectory.append(sim.tip_position())
+        self.max_contact_force = max(self.max_contact_force,
+                                     float(np.linalg.norm(sim.contact_force())))
+        slow = np.linalg.norm(sim.tip_velocity()) < STILL_SPEED
+        self._still = self._still + sim.control_period if (slow and self.controller.holding) else 0.0
+        self.settled = self._still >= STILL_TIME
+
+    def result(self) -> ReplayResult:
+        final = self.sim.tip_position()
+        dist = self.world.scene.goal_distance(final)
+        return ReplayResult(bool(dist <= self.world.scene.tolerance), final, dist,
+                            self.max_contact_force, self.sim.t, self.settled,
+                            "impedance" if self.baseline is None else self.baseline,
+                            np.array(self.trajectory).reshape(-1, 3))
+
+
 def run_replay(world: World, spec, start, baseline: str | None = None,
                max_duration: float | None = None) -> ReplayResult:
-    """Reproduce ``spec`` (a :class:`learner.LearnedSpec`) from ``start`` (3,) [m]."""
-    sim = Simulator(world)
-    place_at_start(sim, start)
-    ctrl = make_controller(spec, baseline)
-    sim.set_controller(ctrl)
-    if max_duration is None:
-        travel = np.linalg.norm(world.scene.goal - np.asarray(start, dtype=float))
-        max_duration = min(30.0, 2.0 * travel / max(spec.speed, 1e-3) + 3.0)
-    n_tick = int(round(sim.control_period / sim.dt))
-    still, fmax, traj = 0.0, 0.0, []
-    settled = False
-    while sim.t < max_duration:
-        sim.step(n_tick)
-        x = sim.tip_position()
-        traj.append(x)
-        fmax = max(fmax, float(np.linalg.norm(sim.contact_force())))
-        speed = np.linalg.norm(sim.tip_velocity())
-        still = still + sim.control_period if (speed < STILL_SPEED and ctrl.holding) else 0.0
-        if still >= STILL_TIME:
-            settled = True
-            break
-    final = sim.tip_position()
-    dist = world.scene.goal_distance(final)
-    return ReplayResult(bool(dist <= world.scene.tolerance), final, dist, fmax, sim.t, settled,
-                        "impedance" if baseline is None else baseline, np.array(traj))
+    """Reproduce ``spec`` (a :class:`learner.LearnedSpec`, or anything with ``stiffness``,
+    ``direction``, ``speed``) from ``start`` (3,) [m] until settled or ``max_duration`` [s]."""
+    run = ReplayRun(world, spec, start, baseline, max_duration)
+    while not run.done:
+        run.tick()
+    return run.result()
 
 
-__all__ = ["ReplayResult", "run_replay", "place_at_start", "make_controller",
+__all__ = ["ReplayResult", "ReplayRun", "run_replay", "place_at_start", "make_controller",
            "StartInsideFixture", "UnreachableStart"]

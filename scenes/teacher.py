@@ -135,6 +135,26 @@ def scripted_demonstration(world: World, rng: np.random.Generator, noise_deg: fl
     return sim.stop_recording(name=name, meta=meta)
 
 
+def rerun_anchor_path(world: World, demo: Demonstration, name: str = "",
+                      spring: SpringParams = SpringParams()) -> Demonstration:
+    """Re-run ``demo``'s recorded hand (its ``anchor`` channel, 100 Hz) from its first joint
+    angles (``q`` channel) in ``world``, which may differ (other friction, other tilt). In the
+    same world with the same spring it reproduces the recording exactly (MuJoCo is
+    deterministic). Returns the new recording."""
+    anchor = np.asarray(demo.channels["anchor"], dtype=float)
+    q0 = np.asarray(demo.channels["q"][0], dtype=float)
+    ctrl = SpringController(spring)
+    sim = Simulator(world, q=q0)
+    sim.set_controller(ctrl)
+    n_tick = int(round(sim.control_period / sim.dt))
+    sim.start_recording()
+    for a in anchor:
+        ctrl.set_anchor(a)
+        sim.step(n_tick)
+    meta = dict(demo.meta, rerun_of=demo.name, scene=world.scene.name, params=world.scene.params)
+    return sim.stop_recording(name=name or f"{demo.name}-rerun", meta=meta)
+
+
 def scripted_batch(world: World, n: int, seed: int = 0, style: str = "direct",
                    noise_deg: float = 6.0) -> list[Demonstration]:
     """``n`` demonstrations with sides alternating +1, -1, ... (a batch of 4 holds 2 of each)."""

@@ -100,3 +100,35 @@ def test_the_stopping_rule_keeps_the_push_bounded(specs):
     r = run_replay(world, spec, start, max_duration=6.0)
     assert r.success and r.settled and r.duration < 6.0
     assert r.max_contact_force < 40.0
+
+
+def test_a_recorded_anchor_path_reruns_exactly_and_feels_a_new_friction():
+    from scenes.teacher import rerun_anchor_path
+
+    world = build_world("funnel")
+    demo = scripted_demonstration(world, np.random.default_rng(4), side=1)
+    again = rerun_anchor_path(world, demo)
+    assert np.array_equal(again.x, demo.x) and np.array_equal(again.f, demo.f)
+    sticky = rerun_anchor_path(build_world("funnel", friction=0.9), demo)
+    assert np.abs(sticky.x - demo.x).max() > 1e-3
+
+
+def test_a_replay_can_be_stepped_incrementally(specs):
+    from scenes.replay import ReplayRun
+
+    world, _, spec = specs["funnel", "direct"]
+    start = world.scene.opening_center + [0.02, -0.01, 0.03]
+    run = ReplayRun(world, spec, start)
+    targets = []
+    while not run.done:
+        run.tick()
+        targets.append(run.controller.anchor.copy())
+        state = run.sim.state()
+        assert state.tip_position.shape == (3,) and state.force.shape == (3,)
+    steps = np.diff(np.array(targets), axis=0)
+    # x* moves along d by v_des per 10 ms, or waits (the stopping rule), never elsewhere
+    moving = np.linalg.norm(steps, axis=1) > 0
+    assert moving.any() and (~moving).any()
+    assert np.allclose(steps[moving] @ spec.direction, spec.speed * 0.01)
+    assert run.result().success
+    assert run.result().goal_distance == pytest.approx(run_replay(world, spec, start).goal_distance)
