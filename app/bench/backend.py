@@ -29,6 +29,22 @@ class DemoTask:
     seed: tuple[int, ...]
     name: str
     friction: float | None = None
+    azimuth: float | None = None  # [rad] funnels: where over the opening the start lies
+    along: int | None = None  # valleys: the sign of the start's offset along the valley, which
+    #                           sets the indirect drift's direction (toward the middle)
+
+
+def valley_start(info, rng: np.random.Generator, side: int, along: int) -> np.ndarray:
+    """A valid valley start on ``side`` (+1/-1 across) whose offset along the valley has the sign
+    ``along`` (the registry's sampler, mirrored along the valley when needed)."""
+    region = info.start_region
+    p = info.sample_starts(rng, 1, valid=True, side=side)[0]
+    v = (p - region.center) @ region.v_dir
+    if np.sign(v) != along:
+        p = p - 2.0 * v * region.v_dir
+    if abs(v) < 0.1 * region.half_v:  # away from the middle, so the drift has a direction
+        p = p + along * 0.1 * region.half_v * region.v_dir
+    return p
 
 
 @dataclass(frozen=True)
@@ -65,9 +81,13 @@ def run_demo(task: DemoTask) -> dict:
     w = world(task.scene, task.friction)
     rng = np.random.default_rng(list(task.seed))
     t0 = time.perf_counter()
+    start = None
+    if task.along is not None and task.side is not None:
+        start = valley_start(w.scene, rng, task.side, task.along)
     try:
         demo = scripted_demonstration(w, rng, noise_deg=task.noise_deg, side=task.side,
-                                      style=task.style, name=task.name)
+                                      style=task.style, name=task.name, start=start,
+                                      azimuth=task.azimuth)
     except ComplyError as exc:  # unreachable start, unstable physics: recorded, not fatal
         return {"ok": False, "error": str(exc), "name": task.name}
     out = demo_to_arrays(demo)

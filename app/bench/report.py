@@ -60,14 +60,29 @@ def table1_rows(res: dict) -> Table:
 
 def theta_rows(res: dict) -> Table:
     t, p = res["theta"], PAPER["theta"]
-    rows = [["smallest direct θ", _f(t["min_direct"], ".2f", "inf"), str(p["min_direct"])],
-            ["largest indirect θ", _f(t["max_indirect"], ".2f", "inf"), str(p["max_indirect"])],
-            ["threshold (midpoint)", _f(t["threshold"], ".2f", "inf"), str(p["threshold"])],
-            ["separable", "yes" if t["separable"] else "NO (the sets overlap)", "yes"],
-            ["batches direct / indirect", f"{len(t['direct'])} / {len(t['indirect'])}", "7 / 7"]]
-    note = (f"θ = λc,1/λc,2 (Eq. 7) over batches of {t['batch_size']} (2 per valley side). "
-            f"Figure: `{res['figures'].get('theta', 'fig5_theta.png')}`.")
-    return ("Fig. 5: θ, valley direct against indirect", ["", "ours", "paper"], rows, note)
+    s = res.get("theta_sides_only")
+
+    def col(t, key):
+        return _f(t[key], ".2f", "inf") if t else "–"
+
+    def sep(t):
+        return "–" if not t else ("yes" if t["separable"] else "NO (the sets overlap)")
+
+    rows = [["smallest direct θ", col(t, "min_direct"), col(s, "min_direct"),
+             str(p["min_direct"])],
+            ["largest indirect θ", col(t, "max_indirect"), col(s, "max_indirect"),
+             str(p["max_indirect"])],
+            ["threshold (midpoint)", col(t, "threshold"), col(s, "threshold"), str(p["threshold"])],
+            ["separable", sep(t), sep(s), "yes"],
+            ["batches direct / indirect", f"{len(t['direct'])} / {len(t['indirect'])}",
+             f"{len(s['direct'])} / {len(s['indirect'])}" if s else "–", "7 / 7"]]
+    note = (f"θ = λc,1/λc,2 (Eq. 7) over batches of {t['batch_size']}. `ours`: each batch holds "
+            "both valley sides × both directions along the valley of the start (which sets the "
+            "indirect drift); `sides only`: fresh demonstrations batched as the paper prints it, "
+            "2 per side, the drift direction left to chance. Figure (ours): "
+            f"`{res['figures'].get('theta', 'fig5_theta.png')}`.")
+    return ("Fig. 5: θ, valley direct against indirect",
+            ["", "ours", "ours, sides only", "paper"], rows, note)
 
 
 def batch_size_rows(res: dict) -> Table:

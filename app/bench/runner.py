@@ -25,6 +25,7 @@ from .table1 import table1
 from .theta import calibration, chosen_threshold, theta_result
 
 SECTION_TABLE1 = 1
+SECTION_SIDES = 2
 
 
 class _Sections:
@@ -64,10 +65,16 @@ def run_bench(cfg: BenchConfig, out_dir: str | Path, console=None,
     t_start = time.perf_counter()
     try:
         # ---- demonstrations for Table I, Fig. 5, batch size, reproduction ----------------------
+        # the paper's protocol as printed (2 per valley side, nothing else balanced) for Fig. 5
+        valley = [s for s in SETUPS if s.two_sided]
         sets_list = sec.run("demonstrations", lambda: generate(
             [(s, cfg.n_demos, cfg.noise_deg, (cfg.seed, SECTION_TABLE1, k))
-             for k, s in enumerate(SETUPS)], cfg.workers, "demonstrations"))
-        sets = {s.setup.name: s for s in sets_list or []}
+             for k, s in enumerate(SETUPS)]
+            + [(s, cfg.n_demos, cfg.noise_deg, (cfg.seed, SECTION_SIDES, k), "sides")
+               for k, s in enumerate(valley)], cfg.workers, "demonstrations"))
+        sets_list = sets_list or []
+        sets = {s.setup.name: s for s in sets_list[:len(SETUPS)]}
+        sides_only = {s.setup.name: s for s in sets_list[len(SETUPS):]}
         results["demonstrations"] = {
             name: {"scene": s.setup.scene, "style": s.setup.style, "n": len(s.demos),
                    "failed": list(s.failed), "reached_goal": s.reached_goal,
@@ -75,6 +82,9 @@ def run_bench(cfg: BenchConfig, out_dir: str | Path, console=None,
                    "mean_duration_s": (sum(d.duration for d in s.demos) / len(s.demos)
                                        if s.demos else None)}
             for name, s in sets.items()}
+        results["protocol"] = ("batches of 4 balanced over the valley's sides and the start's "
+                               "direction along the valley; funnels: one start per quadrant of "
+                               "the opening (app.bench.demos)")
 
         # ---- Fig. 5 first: its threshold is the one the other sections use --------------------
         cal = None
@@ -83,6 +93,11 @@ def run_bench(cfg: BenchConfig, out_dir: str | Path, console=None,
                                                        sets["valley-indirect"], cfg.batch_size))
         threshold, why = chosen_threshold(cal) if cal is not None else (8.4, "the paper's 8.4")
         results["theta_threshold_used"] = {"value": threshold, "why": why}
+        if len(sides_only) == 2:
+            cal_s = sec.run("theta_sides_only", lambda: calibration(
+                sides_only["valley-direct"], sides_only["valley-indirect"], cfg.batch_size))
+            if cal_s is not None:
+                results["theta_sides_only"] = theta_result(cal_s)
         if cal is not None:
             results["theta"] = theta_result(cal)
             results["figures"]["theta"] = plots.theta_histogram(results["theta"],

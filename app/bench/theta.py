@@ -16,8 +16,8 @@ from .demos import DemoSet
 
 
 def set_thetas(demo_set: DemoSet, batch_size: int) -> list[float]:
-    groups = list(demo_set.sides) if demo_set.setup.two_sided else None
-    return thetas(demo_set.demos, batch_size, groups=groups)
+    """θ of every batch, dealt over the set's groups like every other section."""
+    return thetas(demo_set.demos, batch_size, groups=list(demo_set.groups) or None)
 
 
 def calibration(direct: DemoSet, indirect: DemoSet, batch_size: int) -> Calibration:
