@@ -30,13 +30,14 @@ import numpy as np
 
 from .frames import R_TOOL_DOWN
 from .robot import N_JOINTS
-from .teaching import TaskSpace, small_rotation_error
+from .teaching import TaskSpace
 
 K_PAPER = 500.0  # [N/m] the paper's k (Eq. 10-11)
 DAMPING_RATIO = 0.7  # the paper's d_FRI, read as a damping ratio
 M_REF = 1.5  # [kg] reference Cartesian mass for D
 PUSH_LIMIT = 10.0  # [N] stopping rule threshold
 K_STIFF = 3000.0  # [N/m] stiff baseline
+_VEE_ROWS, _VEE_COLS = np.array([2, 0, 1]), np.array([1, 2, 0])  # vee of a skew matrix
 
 
 def damping_for(k: float, ratio: float = DAMPING_RATIO, mass: float = M_REF) -> float:
@@ -67,7 +68,11 @@ class ImpedanceController:
         self.d = d / np.linalg.norm(d)
         self.speed = float(speed)
         self.params = params
-        self._damping, self._k_rot, self._c_rot = params.damping, params.k_rot, params.c_rot
+        self._K6 = np.zeros((6, 6))
+        self._K6[:3, :3] = self.K
+        self._K6[3:, 3:] = params.k_rot * np.eye(3)
+        self._D6 = np.diag([params.damping] * 3 + [params.c_rot] * 3)
+        self._e6 = np.zeros(6)
         self.R_hold = np.asarray(R_hold, dtype=float)
         self.anchor = np.zeros(3)  # x* [m]
         self.cartesian_force = np.zeros(3)  # [N] K (x* - x) - D ẋ of the last step
@@ -98,20 +103,26 @@ class ImpedanceController:
         return float(self.d @ self.K @ (self.anchor - x))
 
     def compute(self, sim) -> None:
+        """One control step (hot path: ~30 numpy/pinocchio calls, no allocation of matrices).
+
+        The 6-D form of Eq. 8 plus the orientation hold: ``W = K6 e - D6 J q̇`` with
+        ``K6 = diag(K, k_rot I)``, ``D6 = diag(D I, c_rot I)``, ``e = [x* - x; rot_err]``, and
+        ``τ = Jᵀ W + f_dyn + N τ_posture``."""
         p = self.params
         data = sim.data
         q, qd = data.qpos[:N_JOINTS], data.qvel[:N_JOINTS]
-        tick = sim._step_count % sim._steps_per_sample == 0  # sim.control_tick, inlined
         ts = self.task
         ts.update(q, qd)
         x = ts.x
-        if tick:  # Eq. 12 at 100 Hz, with the stopping rule
+        if sim._step_count % sim._steps_per_sample == 0:  # 100 Hz: Eq. 12 + stopping rule
             ts.refresh_posture(q, qd, self.q_posture, p.k_null, p.c_null)
             self.holding = self.push(x) >= p.push_limit
             if not self.holding:
                 self.anchor = self.anchor + self.d * (self.speed * sim.control_period)
-        twist = ts.twist
-        F = self.K @ (self.anchor - x) - self._damping * twist[:3]  # Eq. 8
-        self.cartesian_force = F
-        M = self._k_rot * small_rotation_error(self.R_hold, ts.R) - self._c_rot * twist[3:]
-        data.ctrl[:N_JOINTS] = sim.kin.nonlinear(q, qd) + ts.torques(F, M)
+        e = self._e6
+        e[:3] = self.anchor - x
+        E = self.R_hold @ ts.R.T
+        e[3:] = 0.5 * (E - E.T)[_VEE_ROWS, _VEE_COLS]  # small-angle rotation error [rad]
+        W = self._K6 @ e - self._D6 @ ts.twist
+        self.cartesian_force = W[:3]  # Eq. 8 [N]
+        data.ctrl[:N_JOINTS] = ts.J.T @ W + sim.kin.nonlinear(q, qd) + ts.tau_posture
