@@ -65,11 +65,16 @@ def sample_start(info, rng: np.random.Generator, side: int | None = None,
 def scripted_demonstration(world: World, rng: np.random.Generator, noise_deg: float = 6.0,
                            side: int | None = None, style: str = "direct", start=None,
                            name: str = "", spring: SpringParams = SpringParams(),
-                           azimuth: float | None = None) -> Demonstration:
+                           azimuth: float | None = None, aim: str = "direction"
+                           ) -> Demonstration:
     """One demonstration of ``world``'s scene by the scripted teacher (module docstring).
 
     ``side`` (+1/-1) picks the side of the start region (valleys, grooves); ``azimuth`` [rad]
-    places the start over one part of a round opening; ``start`` (3,) [m] overrides both."""
+    places the start over one part of a round opening; ``start`` (3,) [m] overrides both.
+    ``aim="direction"`` pushes along the scene's insertion direction (an operator who knows
+    the task), ``aim="goal"`` straight at the goal from wherever the tip is."""
+    if aim not in ("direction", "goal"):
+        raise ValueError(f"aim: expected 'direction' or 'goal', got {aim!r}")
     if style not in ("direct", "indirect"):
         raise ValueError(f"style: expected 'direct' or 'indirect', got {style!r}")
     info = world.scene
@@ -105,7 +110,12 @@ def scripted_demonstration(world: World, rng: np.random.Generator, noise_deg: fl
         x = sim.tip_position()
         wander = np.clip(wander + rng.normal(0, np.deg2rad(noise_deg) / 10, 2),
                          -np.deg2rad(noise_deg) / 3, np.deg2rad(noise_deg) / 3)
-        u = _tilt(d, tilt, azimuth)
+        base = d
+        if aim == "goal":
+            to_goal = info.goal - x
+            if np.linalg.norm(to_goal) > info.tolerance:
+                base = to_goal / np.linalg.norm(to_goal)
+        u = _tilt(base, tilt, azimuth)
         u = _tilt(u, np.linalg.norm(wander), np.arctan2(wander[1], wander[0]))
         arrived = arrived or info.goal_distance(x) < info.tolerance  # latched: drift stops
         push_dir = u + (1.0 if touched and not arrived else 0.0) * drift
@@ -130,7 +140,7 @@ def scripted_demonstration(world: World, rng: np.random.Generator, noise_deg: fl
             break
     meta = {"scene": info.name, "params": info.params, "side": int(side), "style": style,
             "noise_deg": float(noise_deg), "speed": float(speed), "push_force": float(f_push),
-            "start": np.asarray(start, dtype=float).tolist(), "teacher": "scripted",
+            "start": np.asarray(start, dtype=float).tolist(), "teacher": "scripted", "aim": aim,
             "reached_goal": bool(held >= HOLD_TIME)}
     return sim.stop_recording(name=name, meta=meta)
 
