@@ -2,8 +2,9 @@
 
 Both run on the same compiled model from the same state (the funnel scene, the arm over the
 opening, descending into it under the Eq. 8 controller), in one process, one after the other; the
-raw run replays the torques the controller computed, so both see the same motion and contacts. The goal is a ratio (raw / full) within 2, so that
-a 5 s replay (5000 steps at 1 kHz) takes well under a second. Run ``python -m scenes.bench_speed``.
+raw run replays the torques the controller computed, so both see the same motion and contacts.
+The goal is a ratio (raw / full) within 2, so that a 5 s replay (5000 steps at 1 kHz) takes well
+under a second. Run ``python -m scenes.bench_speed``.
 """
 
 from __future__ import annotations

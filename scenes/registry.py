@@ -108,7 +108,8 @@ class StartRegion:
                 if valid:
                     u = s * self.half_u * rng.uniform(0.3, 0.8)
                 else:
-                    u = s * self.half_u * rng.uniform(self.outside_factor, self.outside_factor + 0.4)
+                    f = self.outside_factor
+                    u = s * self.half_u * rng.uniform(f, f + 0.4)
                 v = self.half_v * rng.uniform(-0.5, 0.5)
             out[i] = self.center + u * self.u_dir + v * self.v_dir + h * self.axis
         return out

@@ -56,6 +56,8 @@ def place_at_start(sim: Simulator, start) -> np.ndarray:
         raise ComplyError(f"start: expected three finite numbers X Y Z in metres, got {start}")
     q = sim.kin.solve_ik(start)
     sim.reset(q)
+    region = sim.world.scene.start_region
+    suggestion = np.round(region.center + 0.03 * region.axis, 3).tolist()
     for i in range(sim.data.ncon):
         c = sim.data.contact[i]
         ids = sim.world.ids
@@ -65,8 +67,7 @@ def place_at_start(sim: Simulator, start) -> np.ndarray:
                                      int((pair & ids.fixture_geoms).pop())) or "fixture"
             raise StartInsideFixture(
                 f"start {np.round(start, 4).tolist()} m puts the tool inside the fixture "
-                f"({name}); start above the fixture, e.g. "
-                f"{np.round(sim.world.scene.start_region.center + 0.03 * sim.world.scene.start_region.axis, 3).tolist()}")
+                f"({name}); start above the fixture, e.g. {suggestion}")
     return q
 
 
@@ -113,7 +114,8 @@ class ReplayRun:
         self.max_contact_force = max(self.max_contact_force,
                                      float(np.linalg.norm(sim.contact_force())))
         slow = np.linalg.norm(sim.tip_velocity()) < STILL_SPEED
-        self._still = self._still + sim.control_period if (slow and self.controller.holding) else 0.0
+        held = slow and self.controller.holding
+        self._still = self._still + sim.control_period if held else 0.0
         self.settled = self._still >= STILL_TIME
 
     def result(self) -> ReplayResult:

@@ -236,7 +236,8 @@ class Simulator:
         s = self.state()
         r = self._record
         for key, value in (("t", s.t), ("x", s.tip_position), ("f", s.force),
-                           ("contact", s.in_contact or self._touched), ("spring_force", s.spring_force),
+                           ("contact", s.in_contact or self._touched),
+                           ("spring_force", s.spring_force),
                            ("anchor", s.anchor), ("q", s.q), ("quat_tool", s.tip_quat_wxyz),
                            ("torque", s.torque)):
             r[key].append(value)

@@ -108,7 +108,8 @@ def _build(name: str, friction: float | None, tilt_deg: float | None) -> World:
     pm = robot_pin_model()
     bid = lambda n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, n)  # noqa: E731
     sid = lambda n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, n)  # noqa: E731
-    sens = lambda n: model.sensor_adr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, n)]  # noqa
+    sens = lambda n: model.sensor_adr[  # noqa: E731
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, n)]
     tool = bid(NAMES.tool_body)
     fixture_bodies = {0, bid("table"), bid("fixture")}
     ids = WorldIds(

@@ -142,7 +142,8 @@ def test_tilt_turns_the_funnel_and_its_ground_truth():
 
 def test_parameters_reach_the_compiled_model():
     world = build_world("valley", friction=0.6)
-    fixture = [g for g in range(world.model.ngeom) if world.model.geom_contype[g] == FIXTURE_CONTYPE]
+    fixture = [g for g in range(world.model.ngeom)
+               if world.model.geom_contype[g] == FIXTURE_CONTYPE]
     assert np.allclose(world.model.geom_friction[fixture, 0], 0.6)
     assert world.scene.friction == 0.6
 
