@@ -1,0 +1,22 @@
+"""Comply's simulated world: the LWR4+ arm in MuJoCo (the world) and pinocchio (the controller's
+model), the assembly fixtures with their ground truth, the teaching spring, the scripted teacher,
+and the reproduction controller of the paper (Eq. 8, 12, 14). Never imports a UI.
+
+Public API (one concept per module):
+
+- :mod:`scenes.registry`: ``SCENES`` (sorted dict of frozen :class:`SceneInfo`),
+  ``scene_info(name, friction=None, tilt_deg=None)``, ``StartRegion.sample/contains``.
+- :mod:`scenes.world`: ``build_world(name, friction=None, tilt_deg=None) -> World``.
+- :mod:`scenes.sim`: ``Simulator(world, controller=None, q=None)`` with ``step(n)``,
+  ``state()``, ``contacts()``, ``sensor_wrench()``, ``start_recording()/stop_recording()``.
+- :mod:`scenes.teaching`: ``SpringController`` (``set_anchor(p)``), the operator's hand.
+- :mod:`scenes.impedance`: ``ImpedanceController.from_spec(spec)``, ``.stiff_baseline(d, v)``.
+- :mod:`scenes.replay`: ``ReplayRun(world, spec, start)`` (``tick()``, ``done``, ``result()``),
+  ``run_replay(world, spec, start, baseline=None) -> ReplayResult``, ``place_at_start``.
+- :mod:`scenes.teacher`: ``scripted_demonstration(world, rng, noise_deg, side, style)``,
+  ``scripted_batch``, ``rerun_anchor_path``, ``teach_session``.
+- :mod:`scenes.bench_speed`: ``bench_speed() -> {sim_steps_per_s, raw_mj_step_per_s, ratio}``.
+
+Errors (all :class:`learner.errors.ComplyError`): ``SceneError``, ``UnreachableStart``,
+``StartInsideFixture``, ``SimulationUnstable``.
+"""

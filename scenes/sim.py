@@ -100,6 +100,7 @@ class Simulator:
         self.data.qpos[:N_JOINTS] = HOME_Q if q is None else np.asarray(q, dtype=float)
         mujoco.mj_forward(self.model, self.data)
         self._step_count = 0
+        self._touched = False
         if self.controller is not None:
             self.controller.reset(self)
 
