@@ -16,20 +16,22 @@ import numpy as np
 
 from .impedance import ImpedanceController
 from .replay import place_at_start
-from .sim import Simulator
+from .sim import CONTROL_EVERY, Simulator
 from .world import build_world
 
 
-def bench_speed(scene: str = "funnel", steps: int = 3000, repeats: int = 3) -> dict[str, float]:
-    """``{sim_steps_per_s, raw_mj_step_per_s, ratio, replay_5s_seconds}`` (best of ``repeats``);
-    the controller is the Eq. 8 impedance controller with two compliant axes."""
+def bench_speed(scene: str = "funnel", steps: int = 3000, repeats: int = 3,
+                control_every: int = CONTROL_EVERY) -> dict[str, float]:
+    """``{sim_steps_per_s, raw_mj_step_per_s, ratio, replay_5s_seconds, control_hz}`` (best of
+    ``repeats``); the controller is the Eq. 8 impedance controller with two compliant axes,
+    run every ``control_every`` physics steps (default 2: 500 Hz)."""
     world = build_world(scene)
     info = world.scene
     start = info.start_region.center + 0.03 * info.start_region.axis + [0.02, 0.0, 0.0]
     d = info.expected_direction
     K = 500.0 * np.outer(d, d)
 
-    sim = Simulator(world)
+    sim = Simulator(world, control_every=control_every)
     q0 = place_at_start(sim, start)
     raw = mujoco.MjData(world.model)
     best_raw = best_sim = np.inf
@@ -58,15 +60,17 @@ def bench_speed(scene: str = "funnel", steps: int = 3000, repeats: int = 3) -> d
         best_raw = min(best_raw, time.perf_counter() - t0)
     sim_rate, raw_rate = steps / best_sim, steps / best_raw
     return {"sim_steps_per_s": sim_rate, "raw_mj_step_per_s": raw_rate,
-            "ratio": raw_rate / sim_rate, "replay_5s_seconds": 5000.0 / sim_rate}
+            "ratio": raw_rate / sim_rate, "replay_5s_seconds": 5000.0 / sim_rate,
+            "control_hz": 1.0 / (control_every * world.model.opt.timestep)}
 
 
 def main() -> None:
-    r = bench_speed()
-    print(f"raw mj_step            {r['raw_mj_step_per_s']:10.0f} steps/s")
-    print(f"simulator + controller {r['sim_steps_per_s']:10.0f} steps/s")
-    print(f"ratio                  {r['ratio']:10.2f} x  (goal: within 2x)")
-    print(f"a 5 s replay           {r['replay_5s_seconds']:10.3f} s")
+    print("physics 1 kHz; controller rate | raw mj_step/s | sim+controller/s | ratio | 5 s replay")
+    for every in (CONTROL_EVERY, 1, 5):
+        r = bench_speed(control_every=every)
+        tag = " (default)" if every == CONTROL_EVERY else ""
+        print(f"{r['control_hz']:6.0f} Hz{tag:10s} | {r['raw_mj_step_per_s']:13.0f} | "
+              f"{r['sim_steps_per_s']:16.0f} | {r['ratio']:5.2f} | {r['replay_5s_seconds']:.3f} s")
 
 
 if __name__ == "__main__":
