@@ -35,6 +35,8 @@ def bench_speed(scene: str = "funnel", steps: int = 3000, repeats: int = 3,
     q0 = place_at_start(sim, start)
     raw = mujoco.MjData(world.model)
     best_raw = best_sim = np.inf
+    sim.set_controller(ImpedanceController(K, d, 0.04))
+    sim.step(200)  # warm up (first calls into pinocchio and numpy)
     for _ in range(repeats):
         sim.reset(q0)
         sim.set_controller(ImpedanceController(K, d, 0.04))
