@@ -263,9 +263,13 @@ def learn_now(studio, client, announce: bool) -> None:
     from learner import learn
     from learner.calibration import thetas
 
-    kept = studio.store.kept_demos()
+    s = studio.store
+    kept = [d for d, k, m in zip(s.demos, s.kept, s.masks) if k and m.any()]
+    skipped = [d.name for d, k, m in zip(s.demos, s.kept, s.masks) if k and not m.any()]
     if not kept:
-        raise ComplyError("no kept demonstrations: record (or load) some first")
+        raise ComplyError("no kept demonstration with an in-contact phase: record one that "
+                          "pushes into the fixture (or load a session)" if skipped else
+                          "no kept demonstrations: record (or load) some first")
     g = studio.gui.learn
     threshold = float(g.threshold.value)
     spec = learn(kept, estimator=g.estimator.value, theta_threshold=threshold)
@@ -280,8 +284,9 @@ def learn_now(studio, client, announce: bool) -> None:
     g.histogram.image = theta_histogram_png(batch, threshold, spec.theta)
     draw_spec(studio)
     if announce:
+        extra = f" (skipped, no contact: {', '.join(skipped)})" if skipped else ""
         studio.notify("Learned", f"θ = {spec.theta:.2f} → {spec.n_compliant_axes} compliant "
-                      f"axes from {len(kept)} demonstrations", client=client)
+                      f"axes from {len(kept)} demonstrations{extra}", client=client)
 
 
 def draw_spec(studio) -> None:
@@ -291,7 +296,7 @@ def draw_spec(studio) -> None:
         studio.demo_trails.hide()
         return
     kept = [(d, m) for d, m, k in zip(studio.store.demos, studio.store.masks, studio.store.kept)
-            if k]
+            if k and m.any()]
     starts = np.array([d.x[np.argmax(m)] if m.any() else d.x[0] for d, m in kept])
     g = studio.gui.learn
     studio.learn_view.show(spec, studio.world.goal(), starts, g.show_demo_arrows.value,

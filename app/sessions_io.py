@@ -108,7 +108,7 @@ def export(studio, client) -> None:
     studio.last_export = data
     targets = [client] if client is not None else list(studio.server.get_clients().values())
     for c in targets:
-        c.send_file_download(name, data)
+        c.send_file_download(name, data, save_immediately=True)
     studio.gui.sessions.info.content = f"Exported `{name}` ({len(data) // 1024} kB)."
 
 

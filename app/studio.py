@@ -35,7 +35,7 @@ from .mjdraw import MjDrawing
 from .overlays import BLUE, CYAN, GREEN, RED, ArrowSet, Markers, Spring, Trail
 from .simlink import DEFAULT_SCENE, WorldLink, make_world, scene_names
 
-TICK_S = 1.0 / 60.0  # loop period [s]
+TICK_S = 1.0 / 40.0  # loop period [s]: 40 frames/s (smooth, and light on a software renderer)
 MAX_CATCH_UP_S = 0.05  # most simulated time per tick [s]; a slower machine runs below real time
 FORCE_M_PER_N = 0.006  # arrow display scale [m per N]
 VEL_M_PER_M_PER_S = 2.0  # arrow display scale [m per m/s]
@@ -271,11 +271,11 @@ class Studio:
                 self.hand_arrow.hide()
             self.wrist_arrow.set(x[None], FORCE_M_PER_N * r.wrist_N[None])
             self.vel_arrow.set(x[None], VEL_M_PER_M_PER_S * r.velocity_m_per_s[None])
-            if self.recorder is not None and self.frames_drawn % 6 == 0:
+            if self.recorder is not None and self.frames_drawn % 4 == 0:
                 self.trail.set(self.recorder.positions())
-            if self.replay_running and self.frames_drawn % 6 == 0 and len(self.replay_x) > 1:
+            if self.replay_running and self.frames_drawn % 4 == 0 and len(self.replay_x) > 1:
                 self.replay_trail.set(np.array(self.replay_x))
-            if self.frames_drawn % 10 == 0:
+            if self.frames_drawn % 15 == 0:
                 self.gui.world.readouts.content = format_readouts(r)
                 self.gui.world.status.content = self.status_line()
         self.frames_drawn += 1
