@@ -6,11 +6,14 @@ sticking above. The spec is learned once at the default friction (the reproducti
 and replayed with the tool's and fixture's friction set to each μ, from the same seeded valid
 starts, so only μ changes.
 
-The learned d is not exactly straight down (Table I), and a tilt ε toward or away from the wall
+The learned spec does not push exactly straight down, and a tilt ε toward or away from the wall
 the tool lands on changes the angle to α ± ε. So beside the nominal line tan(45°) = μ each start
-also gets its own prediction: α_i is the angle between the learned d and the normal of the wall
-below the start (its sliding needs tan(α_i) > μ, tangential over normal force of a push along d),
-and the predicted success rate at μ is the fraction of starts with tan(α_i) > μ.
+also gets its own prediction: α_i is the angle between the push and the normal of the wall below
+the start (sliding needs tan(α_i) > μ, tangential over normal force), and the predicted success
+rate at μ is the fraction of starts with tan(α_i) > μ. The push is that of Eq. 8 on a blocked
+tool: x* runs ahead along d, so x* - x ∥ d and F = K (x* - x) ∥ K d, the learned d with its
+component along the compliant axes removed (``push="Kd"``, the default); ``push="d"`` uses the
+learned d itself, for comparison.
 """
 
 from __future__ import annotations
@@ -40,6 +43,15 @@ def wall_normal(info, start) -> np.ndarray:
     return -np.sin(a) * outward + np.cos(a) * region.axis
 
 
+def push_direction(spec, push: str = "Kd") -> np.ndarray:
+    """The direction (3,) a blocked tool is pushed along: K d (Eq. 8) or d."""
+    d = np.asarray(spec.direction, dtype=float)
+    if push == "d":
+        return d
+    f = np.asarray(spec.stiffness, dtype=float) @ d
+    return f / np.linalg.norm(f) if np.linalg.norm(f) > 1e-9 else d
+
+
 def push_angle_deg(direction, info, start) -> float:
     """α_i [deg]: the angle between a push along ``direction`` and the wall's normal (into it)."""
     n = wall_normal(info, start)
@@ -61,7 +73,9 @@ def friction_sweep(specs: dict, scenes, frictions, n_starts: int, seed: int,
         for i in range(n_starts):
             side = 1 if i % 2 == 0 else -1
             starts.append(info.sample_starts(rng, 1, valid=True, side=side)[0])
-        alphas[scene] = [push_angle_deg(specs[scene].direction, info, p) for p in starts]
+        for push in ("Kd", "d"):
+            alphas[scene, push] = [push_angle_deg(push_direction(specs[scene], push), info, p)
+                                   for p in starts]
         for mu in frictions:
             for i, p in enumerate(starts):
                 tasks.append(ReplayTask(scene, specs[scene], tuple(p), None, friction=float(mu),
@@ -78,16 +92,19 @@ def friction_sweep(specs: dict, scenes, frictions, n_starts: int, seed: int,
             rs = [r for r in results if r["tag"][0] == scene and r["tag"][1] == float(mu)]
             ok = sum(r["success"] for r in rs)
             err = [r["goal_distance"] for r in rs if r["ran"]]
-            a_i = np.deg2rad(np.array(alphas[scene]))
-            pred = [bool(np.tan(a_i[r["tag"][2]]) > mu) for r in rs]
-            agree = sum(p == bool(r["success"]) for p, r in zip(pred, rs))
-            pts.append({"mu": float(mu), "n": len(rs), "success": int(ok),
-                        "success_rate": ok / len(rs) if rs else None,
-                        "median_final_error_mm": 1e3 * float(np.median(err)) if err else None,
-                        "predicted_slides": bool(np.tan(np.deg2rad(alpha)) > mu),
-                        "predicted_rate_learned_d": float(np.mean(pred)) if pred else None,
-                        "agreement_learned_d": agree / len(rs) if rs else None})
+            point = {"mu": float(mu), "n": len(rs), "success": int(ok),
+                     "success_rate": ok / len(rs) if rs else None,
+                     "median_final_error_mm": 1e3 * float(np.median(err)) if err else None,
+                     "predicted_slides": bool(np.tan(np.deg2rad(alpha)) > mu)}
+            for push, key in (("Kd", "push"), ("d", "learned_d")):
+                a_i = np.deg2rad(np.array(alphas[scene, push]))
+                pred = [bool(np.tan(a_i[r["tag"][2]]) > mu) for r in rs]
+                agree = sum(p == bool(r["success"]) for p, r in zip(pred, rs))
+                point[f"predicted_rate_{key}"] = float(np.mean(pred)) if pred else None
+                point[f"agreement_{key}"] = agree / len(rs) if rs else None
+            pts.append(point)
         out[scene] = {"alpha_deg": alpha, "mu_predicted": float(np.tan(np.deg2rad(alpha))),
-                      "alpha_learned_d_deg": [float(a) for a in alphas[scene]],
+                      "alpha_push_deg": [float(a) for a in alphas[scene, "Kd"]],
+                      "alpha_learned_d_deg": [float(a) for a in alphas[scene, "d"]],
                       "points": pts}
     return out

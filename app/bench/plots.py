@@ -152,10 +152,10 @@ def noise_plot(noise: dict, path) -> Path:
     fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
     for s, rows in noise["setups"].items():
         lv = [float(k) for k in rows]
-        for est, ls in (("robust", "o-"), ("paper", "s--")):
+        for est, ls, name in (("robust", "o-", "robust"), ("paper", "s--", "Eq. 6 as printed")):
             m = [rows[k][est]["mean"] for k in rows]
             ax.plot(lv, [np.nan if v is None else v for v in m], ls, color=COLORS.get(s),
-                    label=f"{s} ({est})", alpha=1.0 if est == "robust" else 0.6)
+                    label=f"{s} ({name})", alpha=1.0 if est == "robust" else 0.6)
         p = PAPER["direction_error"].get(s)
         if p:
             ax.axhline(p["mean"], color=COLORS.get(s), ls=":", lw=1)
@@ -175,11 +175,11 @@ def friction_plot(fric: dict, path) -> Path:
                 for p in r["points"]]
         ax.plot(mu, rate, "o-", color=COLORS.get(scene),
                 label=f"{scene}, measured (α = {r['alpha_deg']:g}°)")
-        if r.get("alpha_learned_d_deg"):
-            t = np.tan(np.deg2rad(np.array(r["alpha_learned_d_deg"])))
+        if r.get("alpha_push_deg"):
+            t = np.tan(np.deg2rad(np.array(r["alpha_push_deg"])))
             fine = np.linspace(min(mu), max(mu), 400)
             ax.plot(fine, [100 * np.mean(t > m) for m in fine], ":", color=COLORS.get(scene),
-                    label=f"{scene}, Eq. 13 with the learned d per start")
+                    label=f"{scene}, Eq. 13 per start with the push K d")
     for scene, r in fric.items():
         ax.axvline(r["mu_predicted"], color="k", ls="--", lw=1)
     first = next(iter(fric.values()))

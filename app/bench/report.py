@@ -166,21 +166,24 @@ def friction_rows(res: dict) -> Table:
     headers = ["scene", "", "α", "tan(α)"] + [f"μ={m:g}" for m in mus]
     rows = []
     for scene, r in fr.items():
-        a = r.get("alpha_learned_d_deg") or [r["alpha_deg"]]
         rows.append([scene, "measured: reached the goal", f"{r['alpha_deg']:g}°",
                      f"{r['mu_predicted']:.2f}"]
                     + [f"{p['success']}/{p['n']}" + ("" if p["predicted_slides"] else "*")
                        for p in r["points"]])
-        rows.append(["", "Eq. 13 with the learned d", f"{min(a):.0f}..{max(a):.0f}°",
-                     f"{np.tan(np.deg2rad(min(a))):.2f}..{np.tan(np.deg2rad(max(a))):.2f}"]
-                    + [_pct(p.get("predicted_rate_learned_d")) for p in r["points"]])
-        rows.append(["", "agreement, start by start", "", ""]
-                    + [_pct(p.get("agreement_learned_d")) for p in r["points"]])
+        for key, label in (("push", "push K d"), ("learned_d", "learned d")):
+            a = r.get(f"alpha_{key}_deg") or [r["alpha_deg"]]
+            rows.append(["", f"Eq. 13 with the {label}: predicted",
+                         f"{min(a):.0f}..{max(a):.0f}°",
+                         f"{np.tan(np.deg2rad(min(a))):.2f}..{np.tan(np.deg2rad(max(a))):.2f}"]
+                        + [_pct(p.get(f"predicted_rate_{key}")) for p in r["points"]])
+            rows.append(["", f"  agreement with the outcome, start by start", "", ""]
+                        + [_pct(p.get(f"agreement_{key}")) for p in r["points"]])
     note = ("Learned impedance from valid starts; the spec is learned at the default μ and "
             "replayed at each μ. `*`: Eq. 13 with the nominal α predicts sticking (μ ≥ tan α). "
-            "The second row predicts each start from α_i, the angle between the learned d and the "
-            "normal of the wall below it (d is a few degrees off straight down), and the third "
-            "says how often that prediction matched the outcome. Figure: "
+            "The next rows predict each start from α_i, the angle to the normal of the wall below it "
+            "of the push of a blocked tool, K d (Eq. 8: x* runs ahead along d), or of the learned "
+            "d itself (both a few degrees off straight down), and say how often that prediction "
+            "matched the outcome. Figure: "
             f"`{res['figures'].get('friction', '')}`.")
     return ("Friction (Eq. 13)", headers, rows, note)
 
@@ -213,13 +216,15 @@ SECTIONS = (("theta", theta_rows), ("direction_error", table1_rows),
 
 # ---- console -----------------------------------------------------------------------------------
 def _print(console, table: Table) -> None:
+    from rich.markup import escape
     from rich.table import Table as RichTable
     title, headers, rows, note = table
-    t = RichTable(title=title, title_justify="left", caption=note, caption_justify="left")
+    t = RichTable(title=escape(title), title_justify="left", caption=escape(note),
+                  caption_justify="left")
     for h in headers:
-        t.add_column(h)
+        t.add_column(escape(h))
     for r in rows:
-        t.add_row(*r)
+        t.add_row(*map(escape, r))
     console.print(t)
 
 
