@@ -3,8 +3,10 @@
 The paper assumes the recording is already cut to its in-contact phase ("using the force
 measurements"; it was done by hand). Comply does it automatically with a threshold on the force
 magnitude |f| [N] with hysteresis: contact starts when |f| rises above ``on_threshold_n`` and ends
-when it falls below ``off_threshold_n`` (half the on-threshold unless given). The in-contact phase
-is the longest such run; a run shorter than ``min_samples`` does not count. When the file carries a
+when it falls below ``off_threshold_n`` (half the on-threshold unless given). Runs separated by a
+loss of contact shorter than ``max_gap_s`` (50 ms: a chattering slide, a tip hopping over an edge)
+are merged; the in-contact phase is then the longest run, and one shorter than ``min_samples`` does
+not count. When the file carries a
 ``contact`` mask, that mask is used instead (unless ``use_file_mask=False``).
 
 Only samples inside the phase enter the means of Eq. 1-3, and a backward difference is taken only
@@ -28,6 +30,7 @@ class SegmentationConfig:
     on_threshold_n: float = 2.0
     off_threshold_n: float | None = None  # default: on_threshold_n / 2
     min_samples: int = 5
+    max_gap_s: float = 0.05  # [s] shorter losses of contact are bridged
     use_file_mask: bool = True
 
     def __post_init__(self) -> None:
@@ -38,6 +41,8 @@ class SegmentationConfig:
         if not (0 <= off <= self.on_threshold_n):
             raise ComplyError(
                 f"off threshold: expected 0 <= off <= on ({self.on_threshold_n} N), got {off}")
+        if not (np.isfinite(self.max_gap_s) and self.max_gap_s >= 0):
+            raise ComplyError(f"max_gap_s: expected a duration >= 0 s, got {self.max_gap_s}")
         if self.min_samples < 2:
             raise ComplyError(f"min_samples: expected at least 2, got {self.min_samples}")
 
@@ -59,12 +64,30 @@ def hysteresis_mask(force_norm: np.ndarray, on: float, off: float) -> np.ndarray
     return mask
 
 
+def bridge_gaps(mask: np.ndarray, t: np.ndarray, max_gap_s: float) -> np.ndarray:
+    """``mask`` (N,) with every False gap between two True runs lasting <= ``max_gap_s`` [s]
+    (from the last contact sample before it to the first after it) filled in."""
+    out = mask.copy()
+    idx = np.flatnonzero(mask)
+    if idx.size < 2:
+        return out
+    jumps = np.flatnonzero(np.diff(idx) > 1)
+    for j in jumps:
+        a, b = idx[j], idx[j + 1]
+        if t[b] - t[a] <= max_gap_s:
+            out[a:b] = True
+    return out
+
+
 def contact_mask(demo: Demonstration, config: SegmentationConfig = SegmentationConfig()
                  ) -> np.ndarray:
-    """(N,) bool in-contact mask: the file's own mask, or the force hysteresis."""
+    """(N,) bool in-contact mask: the file's own mask, or the force hysteresis; short losses of
+    contact bridged either way."""
     if demo.contact is not None and config.use_file_mask:
-        return np.array(demo.contact, dtype=bool)
-    return hysteresis_mask(np.linalg.norm(demo.f, axis=1), config.on_threshold_n, config.off)
+        mask = np.array(demo.contact, dtype=bool)
+    else:
+        mask = hysteresis_mask(np.linalg.norm(demo.f, axis=1), config.on_threshold_n, config.off)
+    return bridge_gaps(mask, demo.t, config.max_gap_s)
 
 
 def longest_run(mask: np.ndarray) -> tuple[int, int]:

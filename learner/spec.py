@@ -231,5 +231,6 @@ def learn(demos: Sequence[Demonstration], estimator: str = DEFAULT_ESTIMATOR,
         segmentation={"on_threshold_n": segmentation.on_threshold_n,
                       "off_threshold_n": segmentation.off,
                       "min_samples": segmentation.min_samples,
+                      "max_gap_s": segmentation.max_gap_s,
                       "use_file_mask": segmentation.use_file_mask},
     )

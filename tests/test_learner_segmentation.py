@@ -55,3 +55,18 @@ def test_no_contact_phase_is_a_clear_error():
 def test_threshold_is_configurable(valley_direct):
     with pytest.raises(LearningError, match="no in-contact phase"):
         learn(valley_direct[:1], force_threshold=1000.0)
+
+
+def test_short_losses_of_contact_are_bridged(valley_direct):
+    """A slide that chatters (contact lost for 30 ms) is one phase, not its longest piece."""
+    d = valley_direct[0]
+    phase = contact_phase(d)
+    f = d.f.copy()
+    mid = (phase.start + phase.stop) // 2
+    f[mid:mid + 3] = 0.0  # 3 samples at 100 Hz: 40 ms between the contact samples around it
+    chatter = Demonstration(d.t, d.x, f)
+    assert contact_phase(chatter) == phase
+    long_gap = f.copy()
+    long_gap[mid:mid + 10] = 0.0  # 110 ms: a real loss of contact
+    assert contact_phase(Demonstration(d.t, d.x, long_gap)) != phase
+    assert contact_phase(Demonstration(d.t, d.x, f), SegmentationConfig(max_gap_s=0.0)) != phase
