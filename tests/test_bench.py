@@ -94,3 +94,27 @@ def test_grid_starts_are_classed_against_the_scene_region():
 def test_bench_rejects_bad_workers():
     r = run_comply("bench", "--workers", "0")
     assert r.returncode == 2 and "workers" in r.stderr
+
+
+def test_a_push_straight_down_meets_a_45_degree_wall_at_45_degrees():
+    from app.bench.friction import push_angle_deg, wall_normal
+    from scenes.registry import scene_info
+    for scene in ("valley", "funnel"):
+        info = scene_info(scene)
+        region = info.start_region
+        for s in (1, -1):
+            start = region.center + s * 0.5 * region.half_u * region.u_dir + 0.03 * region.axis
+            assert push_angle_deg([0, 0, -1.0], info, start) == pytest.approx(45.0)
+            n = wall_normal(info, start)
+            assert n @ region.axis > 0 and s * (n @ region.u_dir) < 0  # up, facing the middle
+
+
+def test_batches_hold_every_side_and_drift_direction():
+    from app.bench.config import SETUP_BY_NAME
+    from app.bench.demos import demo_tasks
+    tasks, groups = demo_tasks(SETUP_BY_NAME["valley-indirect"], 8, 5.0, (0,))
+    assert set(groups[:4]) == {(1, 1), (-1, 1), (1, -1), (-1, -1)}
+    assert [t.side for t in tasks[:4]] == [1, -1, 1, -1]
+    tasks, groups = demo_tasks(SETUP_BY_NAME["funnel"], 8, 5.0, (0,))
+    quadrants = [int(t.azimuth // (np.pi / 2)) for t in tasks[:4]]
+    assert quadrants == [0, 1, 2, 3] and groups[:4] == [0, 1, 2, 3]

@@ -62,7 +62,7 @@ class BenchConfig:
     friction_starts: int = 10  # valid starts per friction value and scene
     friction_scenes: tuple[str, ...] = ("valley", "funnel")
     speed_steps: int = 5000  # physics steps timed per speed measurement
-    speed_replays: int = 32  # replays timed on all workers
+    speed_replays: int = 64  # replays timed on all workers
     learn_demos: int = 1000  # learning time measured over this many demonstrations
     workers: int = 2
     rerun: str | None = None  # folder for Rerun recordings of the replays

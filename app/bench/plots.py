@@ -29,18 +29,28 @@ def _save(fig, path) -> Path:
     return path
 
 
-def theta_histogram(theta: dict, path) -> Path:
-    """Fig. 5: θ per batch, direct against indirect, our threshold and the paper's."""
+def theta_histogram(theta: dict, path, sides_only: dict | None = None) -> Path:
+    """Fig. 5: θ per batch, direct against indirect, our threshold and the paper's; with
+    ``sides_only``, the batches of the paper's printed protocol as outlines."""
     plt = _plt()
-    one = np.array([np.inf if v is None else v for v in theta["direct"]], dtype=float)
-    two = np.array([np.inf if v is None else v for v in theta["indirect"]], dtype=float)
-    finite = np.concatenate([one[np.isfinite(one)], two[np.isfinite(two)], [20.0]])
+
+    def arr(t, key):
+        return np.array([np.inf if v is None else v for v in t[key]], dtype=float)
+
+    one, two = arr(theta, "direct"), arr(theta, "indirect")
+    extra = [arr(sides_only, "direct"), arr(sides_only, "indirect")] if sides_only else []
+    finite = np.concatenate([a[np.isfinite(a)] for a in [one, two, *extra]] + [[20.0]])
     top = float(finite.max()) * 1.2
-    one, two = np.where(np.isfinite(one), one, top), np.where(np.isfinite(two), two, top)
+    clip = lambda a: np.where(np.isfinite(a), a, top)  # noqa: E731
     bins = np.logspace(0, np.log10(max(top, 2.0)) + 0.05, 30)
     fig, ax = plt.subplots(figsize=(7, 4), dpi=110)
-    ax.hist(one, bins=bins, color="tab:blue", alpha=0.75, label="valley direct (1 axis)")
-    ax.hist(two, bins=bins, color="tab:red", alpha=0.75, label="valley indirect (2 axes)")
+    ax.hist(clip(one), bins=bins, color="tab:blue", alpha=0.75, label="valley direct (1 axis)")
+    ax.hist(clip(two), bins=bins, color="tab:red", alpha=0.75, label="valley indirect (2 axes)")
+    if extra:
+        ax.hist(clip(extra[0]), bins=bins, histtype="step", color="navy", lw=1.5,
+                label="direct, batched by side only")
+        ax.hist(clip(extra[1]), bins=bins, histtype="step", color="darkred", lw=1.5, ls="--",
+                label="indirect, batched by side only")
     if theta.get("threshold") is not None:
         ax.axvline(theta["threshold"], color="k", ls="--",
                    label=f"our threshold {theta['threshold']:.2f}")

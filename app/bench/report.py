@@ -275,7 +275,14 @@ def write(results: dict, out: Path) -> None:
     import mujoco
 
     from learner import __version__
+    import subprocess
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                                text=True, timeout=5, cwd=Path(__file__).parent).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = ""
     results["meta"] = {"date_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                       "git_commit": commit or None,
                        "comply_version": __version__, "mujoco": mujoco.__version__,
                        "python": platform.python_version(), "cpu_count": os.cpu_count(),
                        "command": results.get("command", "comply bench")}
@@ -283,6 +290,7 @@ def write(results: dict, out: Path) -> None:
     cfg = results["config"]
     parts = [f"# comply bench: the paper's claims in simulation ({cfg['name']} run)", "",
              f"Made by `{results['meta']['command']}` on {results['meta']['date_utc']} "
+             f"at commit {results['meta']['git_commit'] or '?'} "
              f"(MuJoCo {results['meta']['mujoco']}, {results['meta']['cpu_count']} cores, "
              f"{results['timings_s'].get('total', 0):.0f} s). Every demonstration is by the "
              "simulated **scripted teacher** (seed "

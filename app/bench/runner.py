@@ -100,8 +100,8 @@ def run_bench(cfg: BenchConfig, out_dir: str | Path, console=None,
                 results["theta_sides_only"] = theta_result(cal_s)
         if cal is not None:
             results["theta"] = theta_result(cal)
-            results["figures"]["theta"] = plots.theta_histogram(results["theta"],
-                                                                out / "fig5_theta.png").name
+            results["figures"]["theta"] = plots.theta_histogram(
+                results["theta"], out / "fig5_theta.png", results.get("theta_sides_only")).name
             report.print_theta(console, results)
 
         if sets:
