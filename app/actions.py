@@ -56,7 +56,7 @@ def before_step(studio) -> None:
 
 def after_step(studio) -> None:
     w = studio.world
-    if studio.recorder is not None:
+    if studio.recorder is not None and studio.recorder.due(w.time):
         studio.recorder.sample(w.time, w.tool_position(), w.wrist_force(),
                                w.anchor() if w.anchor() is not None else w.tool_position(),
                                w.hand_force(), w.q())

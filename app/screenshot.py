@@ -62,6 +62,9 @@ def main(argv: list[str] | None = None) -> int:
                     prepare_learned(studio)
                     page.get_by_role("tab", name=args.tab).click()
                     page.get_by_text("θ =").first.wait_for(timeout=30_000)
+                close = page.locator("button.mantine-Notification-closeButton")
+                for i in range(close.count()):  # the "software WebGL" notice
+                    close.nth(i).dispatch_event("click")
                 time.sleep(4.0)  # the scene fades in; let SwiftShader draw the final state
                 Path(args.out).parent.mkdir(parents=True, exist_ok=True)
                 page.screenshot(path=args.out)

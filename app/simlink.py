@@ -95,7 +95,7 @@ class WorldLink:
     def camera(self) -> tuple[tuple, tuple]:
         """(position, look_at) of a view on the fixture from the front-right."""
         g = self.goal()
-        return (tuple(g + np.array([0.26, -0.36, 0.25])), tuple(g + np.array([-0.04, 0.0, 0.05])))
+        return (tuple(g + np.array([0.34, -0.44, 0.30])), tuple(g + np.array([-0.03, 0.0, 0.06])))
 
     def scene_dict(self) -> dict:
         return {"name": self.name, **self.params}

@@ -36,7 +36,7 @@ from .overlays import BLUE, CYAN, GREEN, RED, ArrowSet, Markers, Spring, Trail
 from .simlink import DEFAULT_SCENE, WorldLink, make_world, scene_names
 
 TICK_S = 1.0 / 40.0  # loop period [s]: 40 frames/s (smooth, and light on a software renderer)
-MAX_CATCH_UP_S = 0.05  # most simulated time per tick [s]; a slower machine runs below real time
+MAX_CATCH_UP_S = 0.1  # most simulated time per tick [s]; a slower machine runs below real time
 FORCE_M_PER_N = 0.006  # arrow display scale [m per N]
 VEL_M_PER_M_PER_S = 2.0  # arrow display scale [m per m/s]
 EXAMPLES_DIR = Path(__file__).resolve().parents[1] / "sessions"
@@ -110,6 +110,7 @@ class Studio:
         self.sim_time_total = 0.0
         self._rate = {"t": time.perf_counter(), "frames": 0, "sim": 0.0, "fps": 0.0, "rtf": 0.0}
         self._last_tick = time.perf_counter()
+        self._sim_debt = 0.0  # wall time not yet simulated [s]
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self.server.on_client_connect(self._on_connect)
@@ -230,8 +231,10 @@ class Studio:
         self._last_tick = now
         self.drain()
         n = 0
-        if not self.paused:
-            n = int(min(wall_dt, MAX_CATCH_UP_S) / self.world.timestep + 0.5)
+        if not self.paused:  # whole steps; the remainder carries to the next tick
+            self._sim_debt = min(self._sim_debt + wall_dt, MAX_CATCH_UP_S)
+            n = int(self._sim_debt / self.world.timestep + 1e-9)
+            self._sim_debt -= n * self.world.timestep
         elif self.step_once:
             n, self.step_once = self.step_once, 0
         for _ in range(n):

@@ -29,6 +29,10 @@ class Recorder:
         self._rows: list[tuple] = []
         self._next_t: float | None = None
 
+    def due(self, t: float) -> bool:
+        """True when a sample at time ``t`` [s] would be kept."""
+        return self._next_t is None or t >= self._next_t - 1e-9
+
     def sample(self, t: float, x, f, anchor, spring_force, q) -> None:
         """Keep the sample when at least 1/RECORD_RATE_HZ has passed since the last kept one."""
         if self._next_t is not None and t < self._next_t - 1e-9:
