@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from learner.errors import LearningError
 
-from .config import SETUP_BY_NAME
+from .config import PAPER, SETUP_BY_NAME
 from .demos import generate, mean_std
 from .table1 import direction_errors, expected
 from .theta import calibration, theta_result
@@ -49,4 +49,23 @@ def noise_sweep(levels, setups, n_demos: int, batch_size: int, theta_threshold: 
             continue
         theta_by_level[f"{level:g}"] = {k: t[k] for k in ("min_direct", "max_indirect",
                                                            "threshold", "separable")}
-    return {"setups": out, "theta": theta_by_level}
+    return {"setups": out, "theta": theta_by_level,
+            "equivalent_noise_deg": {name: equivalent_noise(name, rows)
+                                     for name, rows in out.items()}}
+
+
+def equivalent_noise(setup: str, rows: dict, estimator: str = "robust") -> float | None:
+    """The noise [deg] at which our mean error first reaches the paper's Table I mean for
+    ``setup`` (linear between the swept levels); None when the paper has no value for it or the
+    sweep never reaches it."""
+    target = PAPER["direction_error"].get(setup, {}).get("mean")
+    levels = sorted((float(k), v[estimator]["mean"]) for k, v in rows.items()
+                    if v[estimator]["mean"] is not None)
+    if target is None or not levels:
+        return None
+    if levels[0][1] >= target:
+        return levels[0][0]
+    for (l0, e0), (l1, e1) in zip(levels, levels[1:]):
+        if e0 < target <= e1:
+            return float(l0 + (target - e0) / (e1 - e0) * (l1 - l0))
+    return None

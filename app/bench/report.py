@@ -155,6 +155,15 @@ def noise_rows(res: dict) -> Table:
                     f" vs {_f(t['min_direct'], '.0f', 'inf')}")
         rows_acc.append(["θ separable (max indirect vs min direct)"] + [sep(lv) for lv in levels]
                         + [""] * len(levels) + ["yes: 5.4 vs 11.4"])
+    eq = res["noise"].get("equivalent_noise_deg", {})
+    if eq:
+        def fmt(s):
+            if s not in PAPER["direction_error"]:
+                return "no paper value"
+            return "beyond the sweep" if eq.get(s) is None else f"{eq[s]:.1f}°"
+        rows_acc.append(["noise at which robust reaches the paper's mean"]
+                        + [", ".join(f"{s}: {fmt(s)}" for s in nz)] + [""] * (2 * len(levels) - 1)
+                        + [""])
     note = ("Direction error [deg], batches of 4, against the scripted teacher's force-direction "
             "noise (tilt |N(0, σ)| plus a ±σ/3 wander); the paper's column is the human teacher.")
     return ("Teacher noise", headers, rows + rows_acc, note)
@@ -209,6 +218,77 @@ def speed_rows(res: dict) -> Table:
     return ("Speed", ["", "value", "unit"], rows, note)
 
 
+def headline_rows(res: dict) -> Table:
+    """The few figures worth quoting, each beside the paper's."""
+    P = PAPER
+    rows = []
+    de = res.get("direction_error", {})
+    for s, row in de.items():
+        p = P["direction_error"].get(s)
+        rows.append([f"Table I, {s}: error of d [deg]",
+                     f"{_ms(row['robust'])} (robust), {_ms(row['paper'])} (Eq. 6)",
+                     f"{p['mean']} ± {p['std']}" if p else "not published"])
+    if "theta" in res:
+        t = res["theta"]
+        rows.append(["Fig. 5: smallest direct / largest indirect θ / threshold",
+                     f"{_f(t['min_direct'], '.1f', 'inf')} / {_f(t['max_indirect'], '.2f', 'inf')}"
+                     f" / {_f(t['threshold'], '.1f', 'inf')}"
+                     + ("" if t["separable"] else " (OVERLAP)"),
+                     f"{P['theta']['min_direct']} / {P['theta']['max_indirect']} / "
+                     f"{P['theta']['threshold']}"])
+    if "theta_sides_only" in res:
+        t = res["theta_sides_only"]
+        rows.append(["Fig. 5, batched by side only (the paper's printed protocol)",
+                     f"{_f(t['min_direct'], '.1f', 'inf')} / {_f(t['max_indirect'], '.1f', 'inf')}"
+                     + (" (separable)" if t["separable"] else " (OVERLAP)"), ""])
+    if de:
+        acc = [row["robust"]["axes_correct"] for row in de.values()]
+        rows.append(["axis count right, batches of 4 (all setups)",
+                     _pct(sum(a for a in acc if a is not None) / max(len(acc), 1)),
+                     "right on all setups"])
+    if "batch_size" in res:
+        bs = res["batch_size"]
+        for s in ("valley-indirect", "funnel"):
+            if all(s in v["setups"] for v in bs.values()):
+                rows.append([f"batch size {' → '.join(bs)}: {s} error [deg]",
+                             " → ".join(_f(v["setups"][s]["robust"]["mean"]) for v in bs.values()),
+                             P["batch_size"] if s == "valley-indirect" else ""])
+    for scene, r in res.get("reproduction", {}).items():
+        i, st = r["impedance"], r["stiff"]
+        rows.append([f"reproduction, {scene}: inside starts reaching the goal",
+                     f"impedance {i['success']}/{i['n']}, stiff {st['success']}/{st['n']}; "
+                     f"outside: {i['outside']['success']}/{i['outside']['n']} and "
+                     f"{st['outside']['success']}/{st['outside']['n']}",
+                     "every start through the opening reached the bottom"
+                     if scene.startswith("funnel") else ""])
+    for scene, r in res.get("friction", {}).items():
+        full = [p["mu"] for p in r["points"] if p["success"] == p["n"]]
+        agree = [p.get("agreement_push") for p in r["points"]]
+        agree = [a for a in agree if a is not None]
+        rows.append([f"friction, {scene}: every start succeeds up to μ",
+                     (f"{max(full):g}" if full else "none")
+                     + (f"; Eq. 13 with K d agrees start by start in "
+                        f"{_pct(float(np.mean(agree)))}" if agree else ""),
+                     f"Eq. 13: μ < tan({r['alpha_deg']:g}°) = {r['mu_predicted']:.2f}"])
+    eq = res.get("noise", {}).get("equivalent_noise_deg", {})
+    for s, v in eq.items():
+        if s in P["direction_error"]:
+            rows.append([f"teacher noise at which {s} reaches the paper's error",
+                         "beyond the sweep" if v is None else f"{v:.1f}°",
+                         f"error {P['direction_error'][s]['mean']}° with a human teacher"])
+    sp = res.get("speed", {})
+    if sp:
+        rows.append(["simulation + controller / raw mj_step [steps/s]",
+                     f"{_f(sp.get('sim_steps_per_s'), ',.0f')} / "
+                     f"{_f(sp.get('raw_mj_step_per_s'), ',.0f')}", ""])
+        rows.append(["replays per second on all workers / learning per 1,000 demos",
+                     f"{_f(sp.get('replays_per_s'), '.1f')} / "
+                     f"{_f(sp.get('learn_s_per_1000_demos'), '.3f')} s", ""])
+    return ("Headline figures", ["claim", "ours (simulation, scripted teacher)",
+                                 "paper (human teacher, LWR4+)"], rows,
+            "Details in the sections below.")
+
+
 SECTIONS = (("theta", theta_rows), ("direction_error", table1_rows),
             ("batch_size", batch_size_rows), ("reproduction", reproduction_rows),
             ("noise", noise_rows), ("friction", friction_rows), ("speed", speed_rows))
@@ -242,6 +322,10 @@ print_reproduction = _printer("reproduction", reproduction_rows)
 print_noise = _printer("noise", noise_rows)
 print_friction = _printer("friction", friction_rows)
 print_speed = _printer("speed", speed_rows)
+
+
+def print_headline(console, res):
+    _print(console, headline_rows(res))
 
 
 # ---- files -------------------------------------------------------------------------------------
@@ -306,6 +390,7 @@ def write(results: dict, out: Path) -> None:
             f"{k} {v['n']} ran ({v['reached_goal']} reached the goal"
             + (f", {len(v['failed'])} could not run" if v["failed"] else "") + ")"
             for k, v in results["demonstrations"].items()) + ".", ""]
+    parts.append(_md_table(headline_rows(results)))
     for key, fn in SECTIONS:
         if key in results:
             parts.append(_md_table(fn(results)))

@@ -172,6 +172,7 @@ def run_bench(cfg: BenchConfig, out_dir: str | Path, console=None,
     finally:
         parallel.shutdown()
     results["timings_s"]["total"] = round(time.perf_counter() - t_start, 1)
+    report.print_headline(console, results)
     report.write(results, out)
     console.print(f"wrote {out / 'report.md'}, {out / 'results.json'} and "
                   f"{len(results['figures'])} figures in {results['timings_s']['total']:.0f} s")
