@@ -61,6 +61,7 @@ class Watcher:
     def __init__(self, studio):
         self.studio = studio
         self.events: list[tuple[str, float]] = []
+        self.track: list[tuple[float, np.ndarray]] = []
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
@@ -68,17 +69,22 @@ class Watcher:
     def _run(self) -> None:
         s = self.studio
         g_last = np.array(s.hand.gizmo.position, dtype=float)
-        x_ref = s.world.tool_position()
         while not self._stop.is_set():
             g = np.array(s.hand.gizmo.position, dtype=float)
             if np.linalg.norm(g - g_last) > 1e-5:
                 self.events.append(("anchor", time.perf_counter()))
                 g_last = g
-            x = s.world.tool_position()
-            if np.linalg.norm(x - x_ref) > 1e-3:
-                self.events.append(("moved", time.perf_counter()))
-                x_ref = x
+            self.track.append((time.perf_counter(), s.world.tool_position()))
             time.sleep(0.0005)
+
+    def moved(self, t0: float, distance_m: float = 1e-3) -> float | None:
+        """First time after ``t0`` that the tool is ``distance_m`` from where it was at ``t0``."""
+        track = list(self.track)
+        ref = next((x for t, x in track if t >= t0), None)
+        if ref is None:
+            return None
+        return next((t for t, x in track if t > t0 and np.linalg.norm(x - ref) > distance_m),
+                    None)
 
     def first(self, kind: str, after: float) -> float | None:
         return next((t for k, t in list(self.events) if k == kind and t > after), None)
@@ -106,17 +112,27 @@ def browser_latency(page, studio, frames: list[float], n_steps: int = 10):
         deadline = time.perf_counter() + 5.0
         while time.perf_counter() < deadline:
             page.wait_for_timeout(5)  # pumps the page's websocket events into ``frames``
-            ta, tm = watcher.first("anchor", t0), watcher.first("moved", t0)
+            ta, tm = watcher.first("anchor", t0), watcher.moved(t0)
             tf = next((t for t in frames if tm is not None and t > tm), None)
             if ta is not None and tm is not None and tf is not None:
                 a_lat.append(ta - t0)
                 m_lat.append(tm - t0)
                 f_lat.append(tf - t0)
                 break
-        page.wait_for_timeout(150)
+        page.wait_for_timeout(800)  # let the tool settle: the next step starts from rest
     page.mouse.up()
     watcher.stop()
     return a_lat, m_lat, f_lat
+
+
+def circle_hand(studio, stop: threading.Event, radius_m: float = 0.03, hz: float = 0.5) -> None:
+    """Move the hand in a horizontal circle so that the scene changes every frame."""
+    c = studio.world.tool_position() + np.array([0.0, 0.0, 0.05])
+    t0 = time.perf_counter()
+    while not stop.is_set():
+        a = 2 * np.pi * hz * (time.perf_counter() - t0)
+        studio._put("anchor", position=c + radius_m * np.array([np.cos(a), np.sin(a), 0.0]))
+        time.sleep(0.01)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -151,22 +167,30 @@ def main(argv: list[str] | None = None) -> int:
                     pages.append(page)
                 wait_for(lambda: len(studio.server.get_clients()) >= 2, 30, what="two tabs")
                 time.sleep(2.0)  # let both tabs finish loading the scene
+                stop = threading.Event()
+                mover = threading.Thread(target=circle_hand, args=(studio, stop), daemon=True)
+                mover.start()
+                time.sleep(1.0)
                 sim0, w0, fr0 = studio.sim_time_total, time.perf_counter(), studio.frames_drawn
                 while time.perf_counter() < w0 + args.seconds:
                     for pg in pages:  # pump both pages' events (the frame counters)
                         pg.wait_for_timeout(50)
                 w1, sim1, fr1 = time.perf_counter(), studio.sim_time_total, studio.frames_drawn
+                stop.set()
+                mover.join()
                 wall = w1 - w0
                 rates = [sum(1 for t in f if w0 <= t <= w1) / wall for f in frames]
                 rtf = (sim1 - sim0) / wall
                 drawn = (fr1 - fr0) / wall
-                print(f"two tabs open, {wall:.1f} s window:")
+                print(f"two tabs open, the arm moving (hand in a circle), {wall:.1f} s window:")
                 print(f"  scene frames drawn by the studio  {drawn:5.1f} /s")
                 print(f"  scene updates received, tab 1     {rates[0]:5.1f} /s")
                 print(f"  scene updates received, tab 2     {rates[1]:5.1f} /s")
                 print(f"  physics real-time factor          {rtf:5.3f}")
                 print("browser drag-to-motion (real mouse on the gizmo, tab 2; tab 1 closed):")
                 pages[0].context.close()
+                studio._put("anchor", position=studio.world.tool_position())
+                time.sleep(1.5)
                 a_lat, m_lat, f_lat = browser_latency(pages[1], studio, frames[1])
                 print(f"  mouse -> server anchor          {_percentiles(a_lat)}")
                 print(f"  mouse -> tool moved 1 mm        {_percentiles(m_lat)}")
