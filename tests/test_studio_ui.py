@@ -256,3 +256,47 @@ def test_replay_runs_the_learned_motion_and_shows_an_outcome(studio):
     drive(studio, lambda: studio.replay_results, timeout_s=120.0, dt=0.25)
     assert "SUCCESS" in studio.gui.replay.outcome.content
     assert studio.replay_results[-1][0]
+
+
+def test_a_demonstration_re_runs_its_anchor_path_in_a_changed_world(studio):
+    x0 = studio.world.tool_position()
+    studio._put("record")
+    for k in range(60):
+        studio._put("anchor", position=x0 + [0.0, 0.0, -0.0015 * k])
+        studio.tick(1 / 60)
+    studio._put("stop")
+    drive(studio, lambda: len(studio.store) == 1)
+    first = studio.store.demos[0]
+    studio.gui.world.friction.value = 0.5  # change the world, then re-run the same hand path
+    drive(studio, lambda: studio.world.params["friction"] == 0.5)
+    studio.gui.teach.rerun.value = True
+    drive(studio, lambda: len(studio.store) == 2, timeout_s=60.0)
+    again = studio.store.demos[1]
+    assert again.meta["rerun_of"] == first.name and again.meta["friction"] == 0.5
+    n = min(first.n_samples, again.n_samples) - 5
+    np.testing.assert_allclose(again.channels["anchor"][:n], first.channels["anchor"][:n],
+                               atol=2e-3)
+
+
+def test_the_shipped_example_sessions_are_one_click_away(tmp_path):
+    from app.studio import EXAMPLES_DIR, Studio
+
+    if not any(EXAMPLES_DIR.glob("*/session.json")):
+        pytest.skip("no example sessions shipped yet")
+    s = Studio(port=0, sessions_dir=tmp_path, start_loop=False)
+    try:
+        options = s.gui.sessions.saved.options
+        assert options[0].startswith("example: ")
+        s.gui.sessions.load.value = True
+        drive(s, lambda: len(s.store) > 0)
+        assert s.spec is not None  # loading learns at once
+    finally:
+        s.stop()
+
+
+def test_comply_serve_refuses_an_unknown_scene_in_one_line(capsys):
+    from app.cli import main
+
+    assert main(["serve", "--scene", "no-such-scene", "--port", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no-such-scene" in err[0]
