@@ -64,6 +64,7 @@ class BenchConfig:
     speed_steps: int = 5000  # physics steps timed per speed measurement
     speed_replays: int = 64  # replays timed on all workers
     learn_demos: int = 1000  # learning time measured over this many demonstrations
+    extra_seeds: int = 4  # Table I and Fig. 5 again with seeds seed+1 .. seed+extra_seeds
     workers: int = 2
     rerun: str | None = None  # folder for Rerun recordings of the replays
     extra: dict = field(default_factory=dict)
@@ -76,7 +77,8 @@ class BenchConfig:
     def quick(cls, **kw) -> "BenchConfig":
         return replace(cls(name="quick", n_demos=16, noise_levels=(0.0, 5.0, 15.0), noise_demos=8,
                            grid=5, frictions=(0.3, 0.7, 0.95, 1.05, 1.3), friction_starts=3,
-                           speed_steps=2000, speed_replays=4, learn_demos=1000), **kw)
+                           speed_steps=2000, speed_replays=4, learn_demos=1000,
+                           extra_seeds=1), **kw)
 
     @classmethod
     def tiny(cls, **kw) -> "BenchConfig":
@@ -85,7 +87,8 @@ class BenchConfig:
                            noise_demos=4, noise_setups=("valley-direct",), grid=3,
                            reproduction_scenes=("funnel",),
                            frictions=(0.5, 1.3), friction_starts=1, friction_scenes=("funnel",),
-                           speed_steps=300, speed_replays=2, learn_demos=40), **kw)
+                           speed_steps=300, speed_replays=2, learn_demos=40,
+                           extra_seeds=1), **kw)
 
     def to_dict(self) -> dict:
         return asdict(self)

@@ -169,6 +169,25 @@ def noise_rows(res: dict) -> Table:
     return ("Teacher noise", headers, rows + rows_acc, note)
 
 
+def seeds_rows(res: dict) -> Table:
+    sd = res["seeds"]
+    first = next(iter(sd.values()))
+    setups = list(first["direction_error"])
+    headers = ["seed"] + [f"{s} robust [deg]" for s in setups] + \
+        ["θ min direct / max indirect"]
+    rows = []
+    main = {"direction_error": res.get("direction_error", {}), "theta": res.get("theta")}
+    for seed, r in [(str(res["config"]["seed"]) + " (main)", main)] + list(sd.items()):
+        th = r.get("theta")
+        rows.append([seed] + [_ms(r["direction_error"].get(s, {}).get("robust")) for s in setups]
+                    + ["–" if not th else f"{_f(th['min_direct'], '.1f', 'inf')} / "
+                       f"{_f(th['max_indirect'], '.2f', 'inf')}"
+                       + ("" if th["separable"] else " OVERLAP")])
+    note = ("Table I (robust) and Fig. 5 with fresh demonstrations from other seeds, same protocol "
+            "and counts: how much a 7-batch statistic moves from one set of 30 to the next.")
+    return ("Repeatability over seeds", headers, rows, note)
+
+
 def friction_rows(res: dict) -> Table:
     fr = res["friction"]
     mus = [p["mu"] for p in next(iter(fr.values()))["points"]]
@@ -228,6 +247,16 @@ def headline_rows(res: dict) -> Table:
         rows.append([f"Table I, {s}: error of d [deg]",
                      f"{_ms(row['robust'])} (robust), {_ms(row['paper'])} (Eq. 6)",
                      f"{p['mean']} ± {p['std']}" if p else "not published"])
+    if "seeds" in res and de:
+        spans = []
+        for s in de:
+            ms = [de[s]["robust"]["mean"]] + [r["direction_error"][s]["robust"]["mean"]
+                                              for r in res["seeds"].values()]
+            ms = [m for m in ms if m is not None]
+            if ms:
+                spans.append(f"{s} {min(ms):.1f}..{max(ms):.1f}")
+        rows.append([f"Table I robust means over {1 + len(res['seeds'])} seeds (min..max) [deg]",
+                     ", ".join(spans), ""])
     if "theta" in res:
         t = res["theta"]
         rows.append(["Fig. 5: smallest direct / largest indirect θ / threshold",
@@ -291,7 +320,8 @@ def headline_rows(res: dict) -> Table:
 
 SECTIONS = (("theta", theta_rows), ("direction_error", table1_rows),
             ("batch_size", batch_size_rows), ("reproduction", reproduction_rows),
-            ("noise", noise_rows), ("friction", friction_rows), ("speed", speed_rows))
+            ("seeds", seeds_rows), ("noise", noise_rows), ("friction", friction_rows),
+            ("speed", speed_rows))
 
 
 # ---- console -----------------------------------------------------------------------------------
@@ -321,6 +351,7 @@ print_batch_size = _printer("batch_size", batch_size_rows)
 print_reproduction = _printer("reproduction", reproduction_rows)
 print_noise = _printer("noise", noise_rows)
 print_friction = _printer("friction", friction_rows)
+print_seeds = _printer("seeds", seeds_rows)
 print_speed = _printer("speed", speed_rows)
 
 

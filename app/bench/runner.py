@@ -20,6 +20,7 @@ from .demos import generate
 from .friction import friction_sweep
 from .noise import noise_sweep
 from .reproduction import reproduction
+from .seeds import seed_sweep
 from .speed import learning_time, replay_rate, step_rates
 from .table1 import table1
 from .theta import calibration, chosen_threshold, theta_result
@@ -130,6 +131,15 @@ def run_bench(cfg: BenchConfig, out_dir: str | Path, console=None,
                 report.print_reproduction(console, results)
                 if cfg.rerun:
                     sec.run("rerun", lambda: report.write_rerun(cfg.rerun, rep, specs, demos_used))
+
+        # ---- repeatability over seeds ------------------------------------------------------------
+        if cfg.extra_seeds > 0:
+            sd = sec.run("seeds", lambda: seed_sweep(
+                [cfg.seed + i for i in range(1, cfg.extra_seeds + 1)], cfg.n_demos, cfg.noise_deg,
+                cfg.batch_size, threshold, cfg.workers))
+            if sd:
+                results["seeds"] = sd
+                report.print_seeds(console, results)
 
         # ---- teacher noise ----------------------------------------------------------------------
         nz = sec.run("noise", lambda: noise_sweep(cfg.noise_levels, cfg.noise_setups,
