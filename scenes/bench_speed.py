@@ -1,78 +1,167 @@
 """Speed benchmark: simulator + controller steps per second against raw ``mj_step``.
 
 Both run on the same compiled model from the same state (the funnel scene, the arm over the
-opening, descending into it under the Eq. 8 controller), in one process, one after the other; the
-raw run replays the torques the controller computed, so both see the same motion and contacts.
-The goal is a ratio (raw / full) within 2, so that a 5 s replay (5000 steps at 1 kHz) takes well
+opening, descending into it under the Eq. 8 controller), in one process, alternately (raw first
+on even repeats, the simulator first on odd ones), after a warm-up of both. The raw run replays
+the torques the controller computed, written when they change (every ``control_every`` steps, as
+the controller holds them), one ``mj_step`` per physics step from Python; it ends in the very same
+state as the controlled run (checked), so both see the same motion and contacts. The simulator is
+stepped as :class:`scenes.replay.ReplayRun` steps it: one 100 Hz period (10 physics steps, then
+the stability check) per call. The figure is the median over repeats of the per-repeat ratio
+(raw rate / simulator rate): each ratio compares two runs made moments apart, which matters on a
+shared machine. The goal is a ratio within 2, so that a 5 s replay (5000 steps at 1 kHz) takes well
 under a second. Run ``python -m scenes.bench_speed``.
 """
 
 from __future__ import annotations
 
+import statistics
 import time
 
 import mujoco
 import numpy as np
+import pinocchio as pin
 
 from .impedance import ImpedanceController
 from .replay import place_at_start
 from .sim import CONTROL_EVERY, Simulator
 from .world import build_world
 
+_LWA = pin.LOCAL_WORLD_ALIGNED
 
-def bench_speed(scene: str = "funnel", steps: int = 3000, repeats: int = 3,
-                control_every: int = CONTROL_EVERY) -> dict[str, float]:
-    """``{sim_steps_per_s, raw_mj_step_per_s, ratio, replay_5s_seconds, control_hz}`` (best of
-    ``repeats``); the controller is the Eq. 8 impedance controller with two compliant axes,
-    run every ``control_every`` physics steps (default 2: 500 Hz)."""
+
+def _setup(scene: str, control_every: int):
     world = build_world(scene)
     info = world.scene
     start = info.start_region.center + 0.03 * info.start_region.axis + [0.02, 0.0, 0.0]
     d = info.expected_direction
     K = 500.0 * np.outer(d, d)
-
     sim = Simulator(world, control_every=control_every)
     q0 = place_at_start(sim, start)
-    raw = mujoco.MjData(world.model)
-    best_raw = best_sim = np.inf
-    sim.set_controller(ImpedanceController(K, d, 0.04))
-    sim.step(200)  # warm up (first calls into pinocchio and numpy)
-    for _ in range(repeats):
-        sim.reset(q0)
-        sim.set_controller(ImpedanceController(K, d, 0.04))
-        t0 = time.perf_counter()
-        sim.step(steps)
-        best_sim = min(best_sim, time.perf_counter() - t0)
+    return world, sim, q0, (lambda: ImpedanceController(K, d, 0.04))
 
-        # raw stepping replays the torques the controller produced (recorded on a second,
-        # identical run), so that both runs see the same motion and the same contacts
-        sim.reset(q0)
-        sim.set_controller(ImpedanceController(K, d, 0.04))
-        ctrl = np.empty((steps, world.model.nu))
-        for i in range(steps):
-            sim.step(1)
-            ctrl[i] = sim.data.ctrl
-        mujoco.mj_resetData(world.model, raw)
+
+def bench_speed(scene: str = "funnel", steps: int = 3000, repeats: int = 5,
+                control_every: int = CONTROL_EVERY) -> dict[str, float]:
+    """``{sim_steps_per_s, raw_mj_step_per_s, ratio, ratio_min, ratio_max, replay_5s_seconds,
+    control_hz, repeats}``; rates and ratio are medians over ``repeats`` (``ratio`` is the
+    median of the per-repeat ratios, so it is not exactly raw/sim of the median rates). The
+    controller is the Eq. 8 impedance controller with two compliant axes, run every
+    ``control_every`` physics steps (default 2: 500 Hz)."""
+    world, sim, q0, make = _setup(scene, control_every)
+    m = world.model
+    tick = sim._steps_per_sample
+    steps = max(tick, steps - steps % tick)
+    every = control_every
+
+    # the controller's torques, one row per control period (held over `every` physics steps)
+    sim.reset(q0)
+    sim.set_controller(make())
+    torques = []
+    for _ in range(steps // every):
+        sim.step(every)
+        torques.append(sim.data.ctrl.copy())
+    q_end = sim.data.qpos.copy()
+
+    raw = mujoco.MjData(m)
+    raw_ctrl, inner = raw.ctrl, range(every)
+
+    def run_raw() -> float:
+        mujoco.mj_resetData(m, raw)
         raw.qpos[:7] = q0
-        mujoco.mj_forward(world.model, raw)
+        mujoco.mj_forward(m, raw)
         t0 = time.perf_counter()
-        for i in range(steps):
-            raw.ctrl[:] = ctrl[i]
-            mujoco.mj_step(world.model, raw)
-        best_raw = min(best_raw, time.perf_counter() - t0)
-    sim_rate, raw_rate = steps / best_sim, steps / best_raw
+        for u in torques:
+            raw_ctrl[:] = u
+            for _ in inner:
+                mujoco.mj_step(m, raw)
+        return time.perf_counter() - t0
+
+    def run_sim() -> float:
+        sim.reset(q0)
+        sim.set_controller(make())
+        t0 = time.perf_counter()
+        for _ in range(steps // tick):
+            sim.step(tick)
+        return time.perf_counter() - t0
+
+    run_raw(), run_sim()  # warm up (first calls into MuJoCo, pinocchio and numpy)
+    if not np.array_equal(raw.qpos, q_end) or not np.array_equal(sim.data.qpos, q_end):
+        raise AssertionError("bench_speed: the raw and the controlled runs did not end in the "
+                             "same state")
+    t_raw, t_sim = [], []
+    for r in range(repeats):
+        if r % 2 == 0:
+            t_raw.append(run_raw())
+            t_sim.append(run_sim())
+        else:
+            t_sim.append(run_sim())
+            t_raw.append(run_raw())
+    ratios = [s / r for s, r in zip(t_sim, t_raw)]
+    sim_rate = steps / statistics.median(t_sim)
+    raw_rate = steps / statistics.median(t_raw)
     return {"sim_steps_per_s": sim_rate, "raw_mj_step_per_s": raw_rate,
-            "ratio": raw_rate / sim_rate, "replay_5s_seconds": 5000.0 / sim_rate,
-            "control_hz": 1.0 / (control_every * world.model.opt.timestep)}
+            "ratio": statistics.median(ratios), "ratio_min": min(ratios),
+            "ratio_max": max(ratios), "replay_5s_seconds": 5000.0 / sim_rate,
+            "control_hz": 1.0 / (control_every * m.opt.timestep), "repeats": repeats}
+
+
+def breakdown(scene: str = "funnel", steps: int = 3000, repeats: int = 5) -> dict[str, float]:
+    """Microseconds per piece at the default rate (medians over ``repeats``): ``mj_step`` and
+    the full simulator step per physics step; what the controller really costs per call,
+    interleaved with physics (sim - raw of paired runs, per controller call: it includes the
+    simulator's loop, the 100 Hz posture refresh and stability check); the controller alone at
+    one state (warm caches, a step off the 100 Hz tick); its pinocchio calls alone; and the
+    100 Hz pieces alone."""
+    world, sim, q0, make = _setup(scene, CONTROL_EVERY)
+    r = [bench_speed(scene, steps, 1) for _ in range(repeats)]
+    per_step = [(1e6 / x["sim_steps_per_s"], 1e6 / x["raw_mj_step_per_s"]) for x in r]
+    per_step_sim = statistics.median(s for s, _ in per_step)
+    per_step_raw = statistics.median(w for _, w in per_step)
+    overhead = statistics.median(s - w for s, w in per_step)  # paired: runs moments apart
+    sim.reset(q0)
+    ctrl = make()
+    sim.set_controller(ctrl)
+    sim.step(CONTROL_EVERY * 7 + 1)  # off a 100 Hz tick
+    kin, q, qd = sim.kin, sim.data.qpos[:7], sim.data.qvel[:7]
+
+    def alone(fn, n=5000):
+        best = np.inf
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for _ in range(n):
+                fn()
+            best = min(best, time.perf_counter() - t0)
+        return best / n * 1e6
+
+    sim._step_count += 1  # not a 100 Hz tick
+    out = {
+        "raw_mj_step": per_step_raw,
+        "sim_step": per_step_sim,
+        "controller_interleaved_per_call": overhead * CONTROL_EVERY,
+        "controller_alone": alone(lambda: ctrl.compute(sim)),
+        "pin_computeFrameJacobian": alone(lambda: pin.computeFrameJacobian(
+            kin.model, kin.data, q, kin.tip_frame, _LWA)),
+        "pin_nonLinearEffects": alone(lambda: pin.nonLinearEffects(kin.model, kin.data, q, qd)),
+        "posture_refresh_100Hz": alone(lambda: ctrl.task.refresh_posture(
+            q, qd, ctrl.q_posture, 5.0, 1.0)),
+        "check_stable_100Hz": alone(sim.check_stable),
+    }
+    return out
 
 
 def main() -> None:
-    print("physics 1 kHz; controller rate | raw mj_step/s | sim+controller/s | ratio | 5 s replay")
+    print("physics 1 kHz; medians of 7 alternating repeats of 3000 steps")
+    print("controller rate | raw mj_step/s | sim+controller/s | ratio (min-max) | 5 s replay")
     for every in (CONTROL_EVERY, 1, 5):
-        r = bench_speed(control_every=every)
+        r = bench_speed(control_every=every, repeats=7)
         tag = " (default)" if every == CONTROL_EVERY else ""
         print(f"{r['control_hz']:6.0f} Hz{tag:10s} | {r['raw_mj_step_per_s']:13.0f} | "
-              f"{r['sim_steps_per_s']:16.0f} | {r['ratio']:5.2f} | {r['replay_5s_seconds']:.3f} s")
+              f"{r['sim_steps_per_s']:16.0f} | {r['ratio']:4.2f} ({r['ratio_min']:.2f}-"
+              f"{r['ratio_max']:.2f}) | {r['replay_5s_seconds']:.3f} s")
+    print("breakdown at the default rate [us]:")
+    for key, value in breakdown().items():
+        print(f"  {key:34s} {value:6.2f}")
 
 
 if __name__ == "__main__":

@@ -27,17 +27,20 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from .frames import R_TOOL_DOWN
 from .robot import N_JOINTS
-from .teaching import TaskSpace
+from .teaching import TaskSpace, rotation_error_map
+
+_frame_jacobian, _nonlinear = pin.computeFrameJacobian, pin.nonLinearEffects
+_LWA = pin.LOCAL_WORLD_ALIGNED
 
 K_PAPER = 500.0  # [N/m] the paper's k (Eq. 10-11)
 DAMPING_RATIO = 0.7  # the paper's d_FRI, read as a damping ratio
 M_REF = 1.5  # [kg] reference Cartesian mass for D
 PUSH_LIMIT = 10.0  # [N] stopping rule threshold
 K_STIFF = 3000.0  # [N/m] stiff baseline
-_VEE_ROWS, _VEE_COLS = np.array([2, 0, 1]), np.array([1, 2, 0])  # vee of a skew matrix
 
 
 def damping_for(k: float, ratio: float = DAMPING_RATIO, mass: float = M_REF) -> float:
@@ -66,18 +69,28 @@ class ImpedanceController:
         self.K = np.asarray(stiffness, dtype=float).reshape(3, 3)
         d = np.asarray(direction, dtype=float)
         self.d = d / np.linalg.norm(d)
+        self._dK = self.d @ self.K  # dᵀ K (3,), for the stopping rule
         self.speed = float(speed)
         self.params = params
-        self._K6 = np.zeros((6, 6))
-        self._K6[:3, :3] = self.K
-        self._K6[3:, 3:] = params.k_rot * np.eye(3)
-        self._D6 = np.diag([params.damping] * 3 + [params.c_rot] * 3)
-        self._e6 = np.zeros(6)
         self.R_hold = np.asarray(R_hold, dtype=float)
+        # W = K6 e - D6 J q̇ as one product [K6, -D6] @ [e; J q̇] on a preallocated 12-vector
+        self._KD = np.zeros((6, 12))
+        self._KD[:3, :3] = self.K
+        self._KD[3:6, 3:6] = params.k_rot * np.eye(3)
+        self._KD[:, 6:] = -np.diag([params.damping] * 3 + [params.c_rot] * 3)
+        self._rot_map = rotation_error_map(self.R_hold)  # e_rot = A vec(R)
+        self._z = np.zeros(12)
+        self._e_pos, self._e_rot, self._twist = self._z[:3], self._z[3:6], self._z[6:]
+        self._W = np.zeros(6)
+        self._tau = np.zeros(N_JOINTS)
         self.anchor = np.zeros(3)  # x* [m]
-        self.cartesian_force = np.zeros(3)  # [N] K (x* - x) - D ẋ of the last step
         self.holding = False  # the stopping rule is engaged
         self.q_posture = np.zeros(N_JOINTS)
+
+    @property
+    def cartesian_force(self) -> np.ndarray:
+        """(3,) [N] ``K (x* - x) - D ẋ`` of the last step (Eq. 8; a copy)."""
+        return self._W[:3].copy()
 
     @classmethod
     def from_spec(cls, spec, params: ImpedanceParams = ImpedanceParams()):
@@ -91,38 +104,53 @@ class ImpedanceController:
         return cls(k * np.eye(3), direction, speed, params)
 
     def reset(self, sim) -> None:
-        self.task = TaskSpace(sim.kin)
-        self.task.update(sim.data.qpos[:N_JOINTS], sim.data.qvel[:N_JOINTS])
+        data = sim.data
+        # views into MjData and pinocchio's data, bound once (the buffers never move)
+        self._q, self._qd = data.qpos[:N_JOINTS], data.qvel[:N_JOINTS]
+        self._ctrl = data.ctrl[:N_JOINTS]
+        self._kin = kin = sim.kin
+        self._pin = (kin.model, kin.data, kin.tip_frame)
+        self.task = ts = TaskSpace(kin)
+        ts.twist = self._twist  # the twist lives in the stacked vector [e; J q̇]
+        ts.update(self._q, self._qd)
+        self._x = ts.x
+        self._R_vec = ts.R.T.reshape(9)  # a view (pinocchio's R is column-major)
+        assert np.shares_memory(self._R_vec, ts.R)
+        self._every = sim._steps_per_sample
+        self._dx = self.d * (self.speed * sim.control_period)
         self.anchor = sim.tip_position()
         self.q_posture = sim.q
         self.holding = False
-        self.cartesian_force = np.zeros(3)
+        self._W[:] = 0.0
 
     def push(self, x) -> float:
         """The spring's push along d [N]: ``dᵀ K (x* - x)``."""
-        return float(self.d @ self.K @ (self.anchor - x))
+        return float(self._dK @ (self.anchor - x))
 
     def compute(self, sim) -> None:
-        """One control step (hot path: ~30 numpy/pinocchio calls, no allocation of matrices).
+        """One control step, the hot path (10 calls into numpy and pinocchio, nothing allocated
+        but the Jacobian pinocchio returns).
 
         The 6-D form of Eq. 8 plus the orientation hold: ``W = K6 e - D6 J q̇`` with
         ``K6 = diag(K, k_rot I)``, ``D6 = diag(D I, c_rot I)``, ``e = [x* - x; rot_err]``, and
         ``τ = Jᵀ W + f_dyn + N τ_posture``."""
-        p = self.params
-        data = sim.data
-        q, qd = data.qpos[:N_JOINTS], data.qvel[:N_JOINTS]
+        q, qd = self._q, self._qd
+        model, pdata, frame = self._pin
+        J = _frame_jacobian(model, pdata, q, frame, _LWA)  # FK, tip placement, J
         ts = self.task
-        ts.update(q, qd)
-        x = ts.x
-        if sim._step_count % sim._steps_per_sample == 0:  # 100 Hz: Eq. 12 + stopping rule
+        ts.J = J
+        np.dot(J, qd, out=self._twist)  # = ts.twist
+        x = self._x
+        if sim._step_count % self._every == 0:  # 100 Hz: Eq. 12 + stopping rule
+            p = self.params
             ts.refresh_posture(q, qd, self.q_posture, p.k_null, p.c_null)
             self.holding = self.push(x) >= p.push_limit
             if not self.holding:
-                self.anchor = self.anchor + self.d * (self.speed * sim.control_period)
-        e = self._e6
-        e[:3] = self.anchor - x
-        E = self.R_hold @ ts.R.T
-        e[3:] = 0.5 * (E - E.T)[_VEE_ROWS, _VEE_COLS]  # small-angle rotation error [rad]
-        W = self._K6 @ e - self._D6 @ ts.twist
-        self.cartesian_force = W[:3]  # Eq. 8 [N]
-        data.ctrl[:N_JOINTS] = ts.J.T @ W + sim.kin.nonlinear(q, qd) + ts.tau_posture
+                self.anchor = self.anchor + self._dx
+        np.subtract(self.anchor, x, out=self._e_pos)
+        np.dot(self._rot_map, self._R_vec, out=self._e_rot)  # small-angle rotation error [rad]
+        W, tau = self._W, self._tau
+        np.dot(self._KD, self._z, out=W)
+        np.dot(W, J, out=tau)  # Jᵀ W
+        tau += _nonlinear(model, pdata, q, qd)  # f_dyn (gravity, Coriolis)
+        np.add(tau, ts.tau_posture, out=self._ctrl)

@@ -49,11 +49,11 @@ class Kinematics:
                                     pin.LOCAL_WORLD_ALIGNED)
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
-        """Generalised gravity torque g(q) (7,) [N·m] (a view into pinocchio's data)."""
+        """Generalised gravity torque g(q) (7,) [N·m] (pinocchio 4.1 returns a copy)."""
         return pin.computeGeneralizedGravity(self.model, self.data, q)
 
     def nonlinear(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Coriolis, centrifugal and gravity torques (7,) [N·m] (f_dyn of Eq. 8; a view)."""
+        """Coriolis, centrifugal and gravity torques (7,) [N·m] (f_dyn of Eq. 8; a copy)."""
         return pin.nonLinearEffects(self.model, self.data, q, v)
 
     def forward(self, q) -> tuple[np.ndarray, np.ndarray]:

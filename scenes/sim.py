@@ -16,6 +16,7 @@ removed). Pushing down into a funnel gives ``f_z < 0``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -33,6 +34,9 @@ from .world import RECORD_HZ, World
 GRAVITY = np.array([0.0, 0.0, -9.81])
 _BAD_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
                  mujoco.mjtWarning.mjWARN_BADQVEL)
+_OBJ_SITE = mujoco.mjtObj.mjOBJ_SITE
+_BAD_WARNING_INDEX = tuple(int(w) for w in _BAD_WARNINGS)
+_dot = np.dot
 MAX_TIP_SPEED = 5.0  # [m/s] above this the simulation is called unstable
 #: The controller runs every CONTROL_EVERY physics steps (500 Hz torque updates held over two
 #: 1 kHz physics steps); this keeps simulation + control within 2x of raw stepping.
@@ -91,6 +95,12 @@ class Simulator:
         self.control_every = int(control_every)
         self._step_count = 0
         self._touched = False
+        # bound once for check_stable (MjData's buffers never move)
+        self._v6 = np.empty(6)
+        self._v_lin = self._v6[3:]
+        self._tip_site = world.ids.tip_site
+        self._qpos, self._qvel = self.data.qpos, self.data.qvel
+        self._warning_numbers = self.data.warning.number
         self.reset(q)
 
     # ---- lifecycle -------------------------------------------------------------------------
@@ -130,31 +140,52 @@ class Simulator:
     def step(self, n: int = 1) -> None:
         """Advance ``n`` physics steps; raises :class:`SimulationUnstable` on a blow-up."""
         d, m = self.data, self.model
-        ctrl, every = self.controller, self.control_every
-        for _ in range(n):
-            if ctrl is not None and self._step_count % every == 0:
-                ctrl.compute(self)
-            if self._record is not None and self.control_tick:
-                self._sample()
-                self._touched = False
-            mujoco.mj_step(m, d)
-            # only the tool collides (arm geoms have contype 0, fixtures are static), so any
-            # contact is a tool-fixture contact; sliding contacts can drop out for a single
-            # 1 ms step, so the 100 Hz flag means "touched during this 10 ms window"
-            self._touched = self._touched or d.ncon > 0
-            self._step_count += 1
+        compute = None if self.controller is None else self.controller.compute
+        every, mj_step = self.control_every, mujoco.mj_step
+        k = self._step_count
+        if self._record is None:
+            for _ in range(n):
+                if compute is not None and k % every == 0:
+                    self._step_count = k  # the controller reads it (100 Hz ticks)
+                    compute(self)
+                mj_step(m, d)
+                k += 1
+            self._step_count = k
+        else:
+            per = self._steps_per_sample
+            for _ in range(n):
+                self._step_count = k
+                if compute is not None and k % every == 0:
+                    compute(self)
+                if k % per == 0:
+                    self._sample()
+                    self._touched = False
+                mj_step(m, d)
+                # only the tool collides (arm geoms have contype 0, fixtures are static), so
+                # any contact is a tool-fixture contact; sliding contacts can drop out for a
+                # single 1 ms step, so the 100 Hz flag means "touched during this 10 ms window"
+                # (tracked only while recording: nothing else reads it)
+                self._touched = self._touched or d.ncon > 0
+                k += 1
+            self._step_count = k
         self.check_stable()
 
     def check_stable(self) -> None:
-        d = self.data
-        for w in _BAD_WARNINGS:
-            if d.warning[w].number > 0:
-                raise SimulationUnstable(
-                    f"simulation unstable at t = {d.time:.3f} s ({mujoco.mjtWarning(w).name}); "
-                    f"stopped")
-        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+        # run once per step() call (the replay's 100 Hz tick): views and indices are bound once
+        d, numbers = self.data, self._warning_numbers
+        i, j, k = _BAD_WARNING_INDEX
+        if numbers[i] or numbers[j] or numbers[k]:
+            w = next(w for w in _BAD_WARNINGS if numbers[int(w)] > 0)
+            raise SimulationUnstable(
+                f"simulation unstable at t = {d.time:.3f} s ({mujoco.mjtWarning(w).name}); "
+                f"stopped")
+        # a NaN or inf anywhere makes the sum of squares non-finite (cheaper than isfinite)
+        qpos, qvel = self._qpos, self._qvel
+        if not math.isfinite(_dot(qpos, qpos) + _dot(qvel, qvel)):
             raise SimulationUnstable(f"simulation unstable at t = {d.time:.3f} s (NaN); stopped")
-        if np.linalg.norm(self.tip_velocity()) > MAX_TIP_SPEED:
+        mujoco.mj_objectVelocity(self.model, d, _OBJ_SITE, self._tip_site, self._v6, 0)
+        v = self._v_lin
+        if _dot(v, v) > MAX_TIP_SPEED ** 2:
             raise SimulationUnstable(
                 f"simulation unstable at t = {d.time:.3f} s (tool tip faster than "
                 f"{MAX_TIP_SPEED} m/s); stopped")
@@ -230,6 +261,7 @@ class Simulator:
 
     # ---- recording at 100 Hz ----------------------------------------------------------------
     def start_recording(self) -> None:
+        self._touched = False  # the contact window starts now
         self._record = {k: [] for k in ("t", "x", "f", "contact", "spring_force", "anchor", "q",
                                         "quat_tool", "torque")}
 
