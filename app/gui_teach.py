@@ -57,12 +57,15 @@ def build_teach_gui(gui: viser.GuiApi) -> TeachGui:
                     speed_plot)
 
 
-def demo_table(rows: list[tuple[str, bool, float, int]]) -> str:
-    """Markdown list of (name, kept, duration [s], samples in contact)."""
+def demo_table(rows: list[tuple[str, bool, float, int]], last: int = 6) -> str:
+    """Markdown summary and the ``last`` rows of (name, kept, duration [s], samples in contact)."""
     if not rows:
         return "No demonstrations yet."
-    lines = ["| | demo | s | contact |", "|---|---|---|---|"]
-    for name, kept, dur, nc in rows:
+    n_kept = sum(1 for r in rows if r[1])
+    lines = [f"**{len(rows)}** demonstrations, **{n_kept}** kept"
+             + (f" (the last {last} below; pick any in the list)" if len(rows) > last else ""),
+             "", "| | demo | s | contact samples |", "|---|---|---|---|"]
+    for name, kept, dur, nc in rows[-last:]:
         lines.append(f"| {'✓' if kept else '✗'} | {name} | {dur:.1f} | {nc} |")
     return "\n".join(lines)
 

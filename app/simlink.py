@@ -93,9 +93,9 @@ class WorldLink:
         return r.center + START_HEIGHT_M * r.axis
 
     def camera(self) -> tuple[tuple, tuple]:
-        """(position, look_at) of a view on the fixture from the front-right."""
+        """(position, look_at) of a view on the fixture from the side, the arm to the left."""
         g = self.goal()
-        return (tuple(g + np.array([0.34, -0.44, 0.30])), tuple(g + np.array([-0.03, 0.0, 0.06])))
+        return (tuple(g + np.array([0.20, -0.40, 0.22])), tuple(g + np.array([0.05, 0.0, 0.03])))
 
     def scene_dict(self) -> dict:
         return {"name": self.name, **self.params}
