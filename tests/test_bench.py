@@ -61,7 +61,8 @@ def test_learned_impedance_reaches_the_funnel_bottom_from_inside(results):
 def test_report_and_figures_are_written(bench_run, results):
     out, r = bench_run
     report = (out / "report" / "report.md").read_text()
-    for title in ("Table I", "Fig. 5", "Batch size", "Reproduction", "Teacher noise",
+    for title in ("Headline figures", "Table I", "Fig. 5", "Batch size", "Reproduction",
+                  "Repeatability over seeds", "Teacher noise",
                   "Friction (Eq. 13)", "Speed"):
         assert f"## {title}" in report
     assert "paper" in report
