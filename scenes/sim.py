@@ -97,6 +97,7 @@ class Simulator:
         self._touched = False
         # bound once for check_stable (MjData's buffers never move)
         self._v6 = np.empty(6)
+        self._contact_buf = np.empty(6)
         self._v_lin = self._v6[3:]
         self._tip_site = world.ids.tip_site
         self._qpos, self._qvel = self.data.qpos, self.data.qvel
@@ -246,9 +247,26 @@ class Simulator:
         return False
 
     def contact_force(self) -> np.ndarray:
-        """Sum (3,) [N] of the fixture's contact forces on the tool."""
-        cs = self.contacts()
-        return np.sum([c.force for c in cs], axis=0) if cs else np.zeros(3)
+        """Sum (3,) [N] of the fixture's contact forces on the tool (the sum of
+        :meth:`contacts`' forces, without building them: a replay reads it every 10 ms)."""
+        d = self.data
+        total = np.zeros(3)
+        if d.ncon == 0:
+            return total
+        ids, m, buf = self.world.ids, self.model, self._contact_buf
+        tool, fixture = ids.tool_geoms, ids.fixture_geoms
+        con = d.contact
+        frames = con.frame.reshape(-1, 3, 3)
+        for i, (g1, g2) in enumerate(con.geom.tolist()):
+            if g2 in tool and g1 in fixture:
+                sign = 1.0  # the force geom1 exerts on geom2 is the force on the tool
+            elif g1 in tool and g2 in fixture:
+                sign = -1.0
+            else:
+                continue
+            mujoco.mj_contactForce(m, d, i, buf)
+            total += sign * np.dot(buf[:3], frames[i])  # frame.T @ f: contact -> world
+        return total
 
     def state(self) -> SimState:
         f, torque = self.sensor_wrench()
