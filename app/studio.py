@@ -23,6 +23,8 @@ from typing import Any, Callable
 import numpy as np
 import viser
 
+from learner.errors import ComplyError
+
 from . import actions
 from .gui_learn import LearnGui, build_learn_gui
 from .gui_replay import ReplayGui, build_replay_gui
@@ -250,6 +252,8 @@ class Studio:
             t0 = time.perf_counter()
             try:
                 self.tick()
+            except ComplyError as exc:  # e.g. the physics blew up: the world was reset
+                self.notify("Simulation", str(exc), error=True)
             except Exception as exc:  # never let the loop die: tell the user and go on
                 import traceback
 
@@ -315,6 +319,8 @@ class Studio:
 
     def stop(self) -> None:
         self._stop.set()
+        if self.batch is not None:
+            self.batch.cancel()
         if self._thread is not None:
             self._thread.join(timeout=5.0)
         self.server.stop()

@@ -18,6 +18,8 @@ from app.export import export_zip, import_zip
 from app.mjdraw import MjDrawing
 from learner.synthetic import funnel_demo
 
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+
 INLINE_MJCF = """
 <mujoco>
   <worldbody>
@@ -300,3 +302,29 @@ def test_comply_serve_refuses_an_unknown_scene_in_one_line(capsys):
     assert main(["serve", "--scene", "no-such-scene", "--port", "0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "no-such-scene" in err[0]
+
+
+def test_comply_with_no_arguments_serves_the_studio_on_loopback(tmp_path):
+    import subprocess
+    import sys
+    import urllib.request
+
+    from app.cli import COMMANDS, DEFAULT_COMMAND
+
+    assert DEFAULT_COMMAND == "serve" and "serve" in COMMANDS
+    proc = subprocess.Popen([sys.executable, "-m", "app.cli", "serve", "--port", "0",
+                             "--sessions", str(tmp_path)], stdout=subprocess.PIPE, text=True,
+                            cwd=str(tmp_path), env={**__import__("os").environ,
+                                                    "PYTHONPATH": str(ROOT)})
+    try:
+        line = ""
+        deadline = time.monotonic() + 60
+        while "http://" not in line and time.monotonic() < deadline:
+            line = proc.stdout.readline()
+        url = line[line.index("http://"):].split()[0]
+        assert url.startswith("http://127.0.0.1:")
+        with urllib.request.urlopen(url, timeout=10) as r:
+            assert r.status == 200
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
