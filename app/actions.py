@@ -8,19 +8,15 @@ Every function here runs in the loop thread (the only owner of the world and the
 from __future__ import annotations
 
 import time
+
 import numpy as np
 
 from learner.errors import ComplyError
 
-from . import sessions_io
-from .gui_learn import theta_histogram_png, theta_markdown
-from .gui_replay import outcome_markdown
+from . import learning, replaying, sessions_io
 from .gui_teach import NO_DEMO, demo_table, plot_data
 from .simlink import scene_defaults
 from .teaching import DemoStore, Recorder, demo_velocity
-
-OK_COLOR = np.array([60, 170, 60], np.uint8)
-FAIL_COLOR = np.array([220, 50, 47], np.uint8)
 
 
 def new_store(studio) -> DemoStore:
@@ -31,7 +27,8 @@ def new_store(studio) -> DemoStore:
 
 
 def handle(studio, intent) -> None:
-    fn = globals().get(f"do_{intent.kind}")
+    name = f"do_{intent.kind}"
+    fn = globals().get(name) or getattr(learning, name, None) or getattr(replaying, name, None)
     if fn is None:
         return
     try:
@@ -61,19 +58,7 @@ def after_step(studio) -> None:
                                w.anchor() if w.anchor() is not None else w.tool_position(),
                                w.hand_force(), w.q())
     if studio.replay_running:
-        studio.replay_x.append(w.tool_position())
-        done, ok, msg = w.replay_state()
-        if done:
-            studio.replay_running = False
-            stiff = studio.gui.replay.baseline.value
-            studio.replay_results.append((bool(ok), stiff, msg))
-            studio.replay_trails.append((np.array(studio.replay_x), bool(ok)))
-            studio.replay_map.append((studio.replay_x[0], bool(ok)))
-            studio.gui.replay.outcome.content = outcome_markdown(studio.replay_results)
-            draw_map(studio)
-            studio.replay_trail.set(np.array(studio.replay_x))
-            studio.hand.move_to(w.tool_position())
-            w.set_anchor(w.tool_position())
+        replaying.after_step(studio)
 
 
 # ---- world ------------------------------------------------------------------------------------
@@ -86,6 +71,7 @@ def do_scene(studio, intent) -> None:
         g.tilt.value = defaults["tilt_deg"]
     studio.rebuild_world(name, **world_params(studio, name))
     studio.store.scene = studio.world.scene_dict()
+    learning.draw_spec(studio)
 
 
 def world_params(studio, name: str) -> dict:
@@ -175,6 +161,7 @@ def finish_recording(studio, client) -> None:
     g.state.content = (f"Saved **{demo.name}** ({demo.duration:.1f} s, "
                        f"{int(studio.store.masks[i].sum())} samples in contact).")
     refresh_demo_list(studio, select=demo.name)
+    sessions_io.refresh_list(studio, select=studio.gui.sessions.saved.value)
 
 
 def refresh_demo_list(studio, select: str | None = None) -> None:
@@ -249,119 +236,6 @@ def do_rerun(studio, intent) -> None:
                     {"rerun_of": demo.name})
 
 
-# ---- learn ------------------------------------------------------------------------------------
-def do_learn(studio, intent) -> None:
-    learn_now(studio, intent.client, announce=True)
-
-
-def do_relearn(studio, intent) -> None:
-    if studio.spec is not None:
-        learn_now(studio, intent.client, announce=False)
-
-
-def learn_now(studio, client, announce: bool) -> None:
-    from learner import learn
-    from learner.calibration import thetas
-
-    s = studio.store
-    kept = [d for d, k, m in zip(s.demos, s.kept, s.masks) if k and m.any()]
-    skipped = [d.name for d, k, m in zip(s.demos, s.kept, s.masks) if k and not m.any()]
-    if not kept:
-        raise ComplyError("no kept demonstration with an in-contact phase: record one that "
-                          "pushes into the fixture (or load a session)" if skipped else
-                          "no kept demonstrations: record (or load) some first")
-    g = studio.gui.learn
-    threshold = float(g.threshold.value)
-    spec = learn(kept, estimator=g.estimator.value, theta_threshold=threshold)
-    studio.spec = spec
-    batch = []
-    if len(kept) >= 4:
-        try:
-            batch = thetas(kept, 4)
-        except ComplyError:
-            batch = []
-    g.theta.content = theta_markdown(spec, threshold)
-    g.histogram.image = theta_histogram_png(batch, threshold, spec.theta)
-    draw_spec(studio)
-    if announce:
-        extra = f" (skipped, no contact: {', '.join(skipped)})" if skipped else ""
-        studio.notify("Learned", f"θ = {spec.theta:.2f} → {spec.n_compliant_axes} compliant "
-                      f"axes from {len(kept)} demonstrations{extra}", client=client)
-
-
-def draw_spec(studio) -> None:
-    spec = studio.spec
-    if spec is None:
-        studio.learn_view.hide()
-        studio.demo_trails.hide()
-        return
-    kept = [(d, m) for d, m, k in zip(studio.store.demos, studio.store.masks, studio.store.kept)
-            if k and m.any()]
-    starts = np.array([d.x[np.argmax(m)] if m.any() else d.x[0] for d, m in kept])
-    g = studio.gui.learn
-    studio.learn_view.show(spec, studio.world.goal(), starts, g.show_demo_arrows.value,
-                           g.show_ellipsoids.value)
-    studio.demo_trails.set_many([d.x for d, _ in kept], [m for _, m in kept])
-
-
-# ---- replay -----------------------------------------------------------------------------------
-def do_replay(studio, intent) -> None:
-    if studio.spec is None:
-        raise ComplyError("nothing to replay: Learn first")
-    if studio.recorder is not None:
-        raise ComplyError("stop recording first")
-    start = np.array(studio.start_gizmo.position, dtype=float)
-    studio.world.start_replay(studio.spec, start, stiff=bool(studio.gui.replay.baseline.value))
-    studio.replay_running = True
-    studio.replay_x = [studio.world.tool_position()]
-    studio.gui.replay.outcome.content = "Replaying…"
-
-
-def do_replay_many(studio, intent) -> None:
-    if studio.spec is None:
-        raise ComplyError("nothing to replay: Learn first")
-    if studio.batch is not None:
-        raise ComplyError("a batch of replays is already running")
-    g = studio.gui.replay
-    studio.batch = studio.world.start_batch(studio.spec, int(g.n_starts.value),
-                                            float(g.spread_m.value),
-                                            np.array(studio.start_gizmo.position, dtype=float),
-                                            stiff=bool(g.baseline.value))
-    g.outcome.content = f"Replaying from {int(g.n_starts.value)} random starts…"
-
-
-def poll_batch(studio) -> None:
-    """Collect finished replays of a running batch (they run on their own MjData)."""
-    if studio.batch is None:
-        return
-    for start, ok, x, msg in studio.batch.collect():
-        studio.replay_map.append((start, ok))
-        studio.replay_trails.append((x, ok))
-        studio.replay_results.append((ok, bool(studio.gui.replay.baseline.value), msg))
-        draw_map(studio)
-        studio.gui.replay.outcome.content = outcome_markdown(studio.replay_results)
-    if studio.batch.done():
-        studio.batch = None
-
-
-def draw_map(studio) -> None:
-    if not studio.replay_map:
-        studio.markers.hide()
-        return
-    pts = np.array([p for p, _ in studio.replay_map])
-    cols = np.array([OK_COLOR if ok else FAIL_COLOR for _, ok in studio.replay_map])
-    studio.markers.set(pts, cols)
-
-
-def do_clear_map(studio, intent) -> None:
-    studio.replay_map.clear()
-    studio.replay_results.clear()
-    studio.replay_trails.clear()
-    studio.markers.hide()
-    studio.replay_trail.hide()
-    studio.gui.replay.outcome.content = outcome_markdown([])
-
-
 # ---- sessions ---------------------------------------------------------------------------------
 def refresh_session_list(studio) -> None:
     sessions_io.refresh_list(studio)
@@ -384,16 +258,18 @@ def do_import(studio, intent) -> None:
                               intent.client)
 
 
-def replace_demos(studio, demos, kept, spec=None) -> None:
+def replace_demos(studio, demos, kept, spec=None, scene: dict | None = None) -> None:
     """Swap in a loaded session's demonstrations (after it was read completely)."""
     studio.store = new_store(studio)
+    if scene:
+        studio.store.scene = dict(scene)
     studio.store.replace_all(demos, kept)  # and copied into the new working folder
     studio.spec = None
-    draw_spec(studio)
+    learning.draw_spec(studio)
     refresh_demo_list(studio)
     if spec is not None or studio.store.kept_demos():
         try:
-            learn_now(studio, None, announce=False)
+            learning.learn_now(studio, None, announce=False)
         except ComplyError:
             studio.spec = None
 

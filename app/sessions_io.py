@@ -92,7 +92,8 @@ def apply_session(studio, session, spec, source: str) -> None:
     scene = session.scene.get("name") if isinstance(session.scene, dict) else None
     if scene and scene != studio.world.name and scene in studio.gui.world.scene.options:
         studio.gui.world.scene.value = scene  # queues the scene change
-    actions.replace_demos(studio, session.demonstrations, session.kept, spec)
+    actions.replace_demos(studio, session.demonstrations, session.kept, spec,
+                          scene=session.scene if isinstance(session.scene, dict) else None)
     studio.gui.sessions.info.content = (f"Loaded {len(session.demonstrations)} demonstrations "
                                         f"from `{source}`.")
 

@@ -25,11 +25,11 @@ import viser
 
 from learner.errors import ComplyError
 
-from . import actions
+from . import actions, replaying
 from .gui_learn import LearnGui, build_learn_gui
 from .gui_replay import ReplayGui, build_replay_gui
 from .gui_sessions import SessionsGui, build_sessions_gui
-from .gui_teach import TeachGui, build_teach_gui
+from .gui_teach import TeachGui, build_teach_gui, plot_data
 from .gui_world import WorldGui, build_world_gui, format_readouts
 from .hand import Hand
 from .learn_view import LearnView
@@ -244,7 +244,7 @@ class Studio:
             self.world.step()
             actions.after_step(self)
         self.sim_time_total += n * self.world.timestep
-        actions.poll_batch(self)
+        replaying.poll_batch(self)
         self.draw()
 
     def run(self) -> None:
@@ -282,6 +282,12 @@ class Studio:
                 self.trail.set(self.recorder.positions())
             if self.replay_running and self.frames_drawn % 4 == 0 and len(self.replay_x) > 1:
                 self.replay_trail.set(np.array(self.replay_x))
+            if self.recorder is not None and self.frames_drawn % 20 == 0 \
+                    and self.recorder.n_samples > 2:  # live plots while recording (2 Hz)
+                t, _, f, v = self.recorder.arrays()
+                fdata, vdata = plot_data(t, f, v, None)
+                self.gui.teach.force_plot.data = fdata
+                self.gui.teach.speed_plot.data = vdata
             if self.frames_drawn % 15 == 0:
                 self.gui.world.readouts.content = format_readouts(r)
                 self.gui.world.status.content = self.status_line()

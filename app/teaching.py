@@ -46,6 +46,16 @@ class Recorder:
     def n_samples(self) -> int:
         return len(self._rows)
 
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """t (N,) [s], x (N, 3) [m], f (N, 3) [N], v (N, 3) [m/s] so far (for the live plots)."""
+        t = np.array([r[0] for r in self._rows])
+        x = self.positions()
+        f = np.array([r[2] for r in self._rows]).reshape(-1, 3)
+        v = np.zeros_like(x)
+        if len(t) > 1:
+            v[1:] = np.diff(x, axis=0) / np.diff(t)[:, None]
+        return t, x, f, v
+
     def positions(self) -> np.ndarray:
         return np.array([r[1] for r in self._rows]).reshape(-1, 3)
 
