@@ -2,8 +2,9 @@
 mouse (``anchor``, ``record``, ``stop``), for the screenshot, the benchmark and tests.
 
 Demonstration ``i`` of ``n`` starts above the scene's start region at azimuth 2π i / n around its
-axis (``offset_m`` from the centre), then the hand moves along the expected direction, past the
-goal by ``overshoot_m`` so the spring pushes the tool into the fixture with a few newtons.
+axis (``offset_m`` from the centre), then the hand moves toward the
+goal: it heads for a point ``overshoot_m`` beyond the goal along the expected direction, so the
+spring pushes the tool into the fixture with a few newtons and the walls guide it.
 """
 
 from __future__ import annotations
@@ -31,8 +32,7 @@ def hand_path(info, i: int, n: int, offset_m: float = 0.03, overshoot_m: float =
         lateral = offset_m * (np.cos(phi) * u + np.sin(phi) * v)
     start = r.center + 0.03 * r.axis + lateral
     d = np.asarray(info.expected_direction, dtype=float)
-    depth = float((start - info.goal) @ -d) + overshoot_m
-    return start, start + depth * d
+    return start, np.asarray(info.goal, dtype=float) + overshoot_m * d  # aim past the goal
 
 
 def _glide(studio, a: np.ndarray, b: np.ndarray, seconds: float) -> None:

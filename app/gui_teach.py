@@ -33,6 +33,7 @@ def _empty_plot(gui: viser.GuiApi, title: str, labels: tuple[str, ...], colors: 
     series = (uplot.Series(label="t [s]"),) + tuple(
         uplot.Series(label=lab, stroke=col, width=2) for lab, col in zip(labels, colors))
     return gui.add_uplot(data=data, series=series, title=title, aspect=2.0,
+                         scales={"x": uplot.Scale(time=False, auto=True)},
                          axes=(uplot.Axis(label="t [s]"), uplot.Axis(label=unit)))
 
 

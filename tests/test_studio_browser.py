@@ -165,3 +165,17 @@ def test_a_bad_upload_is_one_clear_notification(page, studio, tmp_path):
     fc.value.set_files(str(bad))
     page.get_by_text("not a zip file").first.wait_for(timeout=TIMEOUT_MS)
     assert [d.name for d in studio.store.demos] == before
+
+
+def test_a_second_tab_sees_the_same_studio_and_closing_it_loses_nothing(browser, page, studio):
+    n_demos = len(studio.store)
+    context = browser.new_context(viewport={"width": 900, "height": 640})
+    second = context.new_page()
+    second.goto(studio.url)
+    second.get_by_role("tab", name="Learn").click()
+    second.get_by_text("θ =").first.wait_for(timeout=TIMEOUT_MS)  # the learned state is shared
+    wait_for(lambda: len(studio.server.get_clients()) == 2, 30, what="two tabs")
+    context.close()
+    wait_for(lambda: len(studio.server.get_clients()) == 1, 30, what="the tab to close")
+    assert len(studio.store) == n_demos and studio.spec is not None
+    assert studio.hand.driver is None  # nobody holds the hand
