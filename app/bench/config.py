@@ -54,12 +54,13 @@ class BenchConfig:
     batch_sizes: tuple[int, ...] = (2, 3, 4, 5)
     noise_deg: float = 5.0  # scripted teacher's force-direction noise for every section but noise
     noise_levels: tuple[float, ...] = (0.0, 2.0, 5.0, 10.0, 15.0, 20.0)
-    noise_demos: int = 20  # per level and setup
+    noise_demos: int = 40  # per level and setup
     noise_setups: tuple[str, ...] = ("valley-direct", "valley-indirect", "funnel")
-    grid: int = 11  # reproduction starts: grid × grid over the start plane
+    grid: int = 13  # reproduction starts: grid × grid over the start plane
     reproduction_scenes: tuple[str, ...] = tuple(REPRODUCTION_SCENES)
-    frictions: tuple[float, ...] = (0.1, 0.3, 0.5, 0.7, 0.85, 0.95, 1.05, 1.15, 1.3, 1.5)
-    friction_starts: int = 10  # valid starts per friction value and scene
+    frictions: tuple[float, ...] = (0.1, 0.3, 0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1,
+                                    1.15, 1.2, 1.3, 1.5)
+    friction_starts: int = 20  # valid starts per friction value and scene
     friction_scenes: tuple[str, ...] = ("valley", "funnel")
     speed_steps: int = 5000  # physics steps timed per speed measurement
     speed_replays: int = 64  # replays timed on all workers
