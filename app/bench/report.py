@@ -221,7 +221,9 @@ def speed_rows(res: dict) -> Table:
     rows = [["simulation + controller", _f(sp.get("sim_steps_per_s"), ",.0f"), "steps/s"],
             ["raw mj_step (same model, same run)", _f(sp.get("raw_mj_step_per_s"), ",.0f"),
              "steps/s"],
-            ["slowdown: raw / (simulation + controller)", _f(sp.get("slowdown"), ".2f"), "×"],
+            ["slowdown: raw / (simulation + controller)", _f(sp.get("slowdown"), ".2f")
+             + (f" ({sp['ratio_min']:.2f}..{sp['ratio_max']:.2f})" if "ratio_min" in sp else ""),
+             "×"],
             ["real-time factor (1 kHz physics)", _f(sp.get("realtime_factor"), ".1f"), "×"]]
     if "replays" in sp:
         r = sp["replays"]

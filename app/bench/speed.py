@@ -33,10 +33,13 @@ def step_rates(spec, scene: str, n_steps: int) -> dict:
         bench_speed = None
     if bench_speed is not None:
         r = dict(bench_speed(scene, steps=n_steps))
-        r["slowdown"] = r["raw_mj_step_per_s"] / r["sim_steps_per_s"]
+        # scenes' "ratio" is raw / (simulation + controller), the median over its repeats
+        r["slowdown"] = float(r.get("ratio", r["raw_mj_step_per_s"] / r["sim_steps_per_s"]))
         r["realtime_factor"] = r["sim_steps_per_s"] * float(world(scene).model.opt.timestep)
+        hz = f", controller at {r['control_hz']:g} Hz" if "control_hz" in r else ""
+        reps = f", median of {r['repeats']} repeats" if "repeats" in r else ""
         r.update(n_steps=n_steps, scene=scene,
-                 source="scenes.bench_speed.bench_speed (Eq. 8 impedance controller, best of 3)")
+                 source=f"scenes.bench_speed.bench_speed (Eq. 8 impedance controller{hz}{reps})")
         return r
     from scenes.impedance import ImpedanceController
     from scenes.replay import place_at_start
