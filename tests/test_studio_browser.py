@@ -51,7 +51,7 @@ def browser():
 
 @pytest.fixture(scope="module")
 def page(browser, studio):
-    context = browser.new_context(viewport={"width": 900, "height": 640}, accept_downloads=True)
+    context = browser.new_context(viewport={"width": 820, "height": 560}, accept_downloads=True)
     pg = context.new_page()
     pg.requests = []  # every URL the page asks for
     pg.on("request", lambda r: pg.requests.append(r.url))
@@ -169,11 +169,11 @@ def test_a_bad_upload_is_one_clear_notification(page, studio, tmp_path):
 
 def test_a_second_tab_sees_the_same_studio_and_closing_it_loses_nothing(browser, page, studio):
     n_demos = len(studio.store)
-    context = browser.new_context(viewport={"width": 900, "height": 640})
+    context = browser.new_context(viewport={"width": 640, "height": 480})
     second = context.new_page()
     second.goto(studio.url)
-    second.get_by_role("tab", name="Learn").click()
-    second.get_by_text("θ =").first.wait_for(timeout=TIMEOUT_MS)  # the learned state is shared
+    # the state is shared: the new tab's Teach panel shows the demonstration recorded above
+    second.get_by_text("Saved demo01").first.wait_for(timeout=TIMEOUT_MS)
     wait_for(lambda: len(studio.server.get_clients()) == 2, 30, what="two tabs")
     context.close()
     wait_for(lambda: len(studio.server.get_clients()) == 1, 30, what="the tab to close")
