@@ -119,3 +119,10 @@ def test_batches_hold_every_side_and_drift_direction():
     tasks, groups = demo_tasks(SETUP_BY_NAME["funnel"], 8, 5.0, (0,))
     quadrants = [int(t.azimuth // (np.pi / 2)) for t in tasks[:4]]
     assert quadrants == [0, 1, 2, 3] and groups[:4] == [0, 1, 2, 3]
+
+
+def test_bench_says_when_out_is_not_a_folder(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("")
+    r = run_comply("bench", "--tiny", "--out", f)
+    assert r.returncode == 2 and "not a folder" in r.stderr and "Traceback" not in r.stderr

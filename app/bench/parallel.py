@@ -26,10 +26,14 @@ def _pool(workers: int):
     return pool
 
 
-def shutdown() -> None:
-    """Close the worker pools this process started."""
+def shutdown(terminate: bool = False) -> None:
+    """Close the worker pools this process started (``terminate``: without waiting for their
+    tasks, after an error or Ctrl-C)."""
     for pool in _POOL.values():
-        pool.close()
+        if terminate:
+            pool.terminate()
+        else:
+            pool.close()
         pool.join()
     _POOL.clear()
 

@@ -58,7 +58,12 @@ def run_bench(cfg: BenchConfig, out_dir: str | Path, console=None,
     from rich.console import Console
     console = console or (Console() if sys.stdout.isatty() else Console(width=160))
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise ComplyError(f"--out {out}: exists and is not a folder; give a folder for the report")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ComplyError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
     results: dict = {"config": cfg.to_dict(), "paper": PAPER, "missing": [], "timings_s": {},
                      "figures": {}, "command": command}
     sec = _Sections(results, console)
@@ -179,8 +184,10 @@ def run_bench(cfg: BenchConfig, out_dir: str | Path, console=None,
                 speed["learn_s_per_1000_demos"] = lt["s_per_1000_demos"]
             results["speed"] = speed
             report.print_speed(console, results)
-    finally:
-        parallel.shutdown()
+    except BaseException:
+        parallel.shutdown(terminate=True)
+        raise
+    parallel.shutdown()
     results["timings_s"]["total"] = round(time.perf_counter() - t_start, 1)
     report.print_headline(console, results)
     report.write(results, out)
