@@ -85,7 +85,8 @@ def table1_bars(table: dict, path) -> Path:
     ax.set_xticks(x, setups)
     ax.set_ylabel("direction error [deg]")
     ax.set_title("Table I: error of the learned direction, batches of 4")
-    ax.legend(fontsize=8)
+    ax.set_ylim(0, ax.get_ylim()[1] * 1.2)
+    ax.legend(fontsize=8, loc="upper center", ncol=3)
     return _save(fig, path)
 
 
