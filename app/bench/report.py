@@ -434,16 +434,19 @@ def write(results: dict, out: Path) -> None:
 
 
 def write_rerun(folder, repro: dict, specs: dict, demos: dict) -> list[str]:
-    """One Rerun recording per scene: the batch it learned from, its spec and every replay."""
+    """Two Rerun recordings per scene, ``replays-<scene>.rrd`` (learned impedance) and
+    ``replays-<scene>-stiff.rrd`` (the stiff baseline): the batch the spec was learned from, the
+    spec, and every reproduction's trail (green: reached the goal, red: not)."""
     from app.recording import write_rrd
     from scenes.registry import scene_info
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
     for scene, r in repro.items():
-        replays = [(st["trajectory"], st["success"]) for st in r["starts"]
-                   if st.get("trajectory") is not None and st["controller"] == "impedance"]
-        path = write_rrd(folder / f"replays-{scene}.rrd", list(demos[scene]), replays=replays,
-                         spec=specs[scene], origin=scene_info(scene).goal)
-        paths.append(str(path))
+        for ctrl, suffix in (("impedance", ""), ("stiff", "-stiff")):
+            replays = [(st["trajectory"], st["success"]) for st in r["starts"]
+                       if st.get("trajectory") is not None and st["controller"] == ctrl]
+            path = write_rrd(folder / f"replays-{scene}{suffix}.rrd", list(demos[scene]),
+                             replays=replays, spec=specs[scene], origin=scene_info(scene).goal)
+            paths.append(str(path))
     return paths
