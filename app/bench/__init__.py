@@ -11,10 +11,13 @@ One module per section of the report (Suomalainen & Kyrki, IROS 2016):
 | scripted teacher's force-direction noise | :mod:`app.bench.noise` |
 | friction against Eq. 13, tan(α) = μ | :mod:`app.bench.friction` |
 | speed: steps/s, replays/s, learning time | :mod:`app.bench.speed` |
+| repeatability of Table I and Fig. 5 over seeds | :mod:`app.bench.seeds` |
 
 Every demonstration comes from the simulated scripted teacher (:mod:`scenes`), seeded, so a run is
 reproducible; the simulation is spread over worker processes (:mod:`app.bench.parallel`).
-:mod:`app.bench.runner` runs the sections, :mod:`app.bench.report` writes ``report.md`` and
-``results.json``, :mod:`app.bench.plots` the PNG figures. Nothing is hard-coded except the paper's
+:mod:`app.bench.demos` makes the seeded demonstration sets and their balanced batches,
+:mod:`app.bench.runner` runs the sections, :mod:`app.bench.tables` turns results into rows,
+:mod:`app.bench.report` prints them and writes ``report.md``, ``results.json`` and the Rerun
+recordings, :mod:`app.bench.plots` the PNG figures. Nothing is hard-coded except the paper's
 published numbers (:data:`app.bench.config.PAPER`), which are always shown *beside* ours, labelled.
 """
