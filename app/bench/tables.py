@@ -108,8 +108,9 @@ def reproduction_rows(res: dict) -> Table:
             s = r[ctrl]
             o, m = s["outside"], s["margin"]
             rows.append([scene if ctrl == "impedance" else "",
-                         f"{ctrl}" + (f" ({sp['n_compliant_axes']} axes)" if ctrl == "impedance"
-                                      else " (3000 N/m)"),
+                         f"{ctrl}" + (f" ({sp['n_compliant_axes']} compliant "
+                                      f"{'axis' if sp['n_compliant_axes'] == 1 else 'axes'})"
+                                      if ctrl == "impedance" else " (3000 N/m)"),
                          f"{s['success']}/{s['n']} ({_pct(s['success_rate'])})",
                          _f((s["final_error_mm"] or {}).get("median")),
                          _f((s["peak_contact_force_n"] or {}).get("median")),
