@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from learner import learn
+from learner.evaluation import direction_error_deg
 from scenes.registry import scene_info
 
 from . import parallel
@@ -102,6 +103,8 @@ def reproduction(sets: dict[str, DemoSet], grid: int, batch_size: int, theta_thr
         entry: dict = {"spec": {"setup": REPRODUCTION_SCENES[scene],
                                 "demonstrations": [d.name for d in batch],
                                 "direction": spec.direction.tolist(),
+                                "direction_error_deg": direction_error_deg(
+                                    spec.direction, scene_info(scene).expected_direction),
                                 "n_compliant_axes": int(spec.n_compliant_axes),
                                 "theta": float(spec.theta) if np.isfinite(spec.theta) else None,
                                 "speed": float(spec.speed)},

@@ -116,7 +116,12 @@ def reproduction_rows(res: dict) -> Table:
                          _f((s["peak_contact_force_n"] or {}).get("median")),
                          _f((s["peak_contact_force_n"] or {}).get("max")),
                          f"{o['success']}/{o['n']}", f"{m['success']}/{m['n']}"])
-    note = ("Success = final tip within 6 mm of the goal. Rates over the starts inside the valid "
+    specs = "; ".join(
+        f"{scene}: d {r['spec']['direction_error_deg']:.1f}° off, θ "
+        f"{_f(r['spec']['theta'], '.1f', 'inf')}, v_des {1e3 * r['spec']['speed']:.0f} mm/s"
+        for scene, r in res["reproduction"].items() if "direction_error_deg" in r["spec"])
+    note = (f"Specs (first batch of 4): {specs}. "
+            "Success = final tip within 6 mm of the goal. Rates over the starts inside the valid "
             "region; outside (beyond 1.5 × the region) and margin starts beside. Final error and "
             "peak contact force over the inside starts. Paper: "
             f"\"{PAPER['reproduction']}\". Map: `{res['figures'].get('reproduction', '')}`.")
