@@ -4,7 +4,7 @@ record intent.
 Threads: viser runs callbacks in its thread pool; each one puts an :class:`Intent` on a queue and
 returns. The loop thread (:meth:`Studio.run`, or :meth:`Studio.tick` from a test) drains the queue,
 steps the physics in real time (as many steps of ``world.timestep`` as wall time has passed, at
-most :data:`MAX_CATCH_UP_S` per tick) and draws a frame inside ``server.atomic()``. Only the loop
+most :data:`MAX_CATCH_UP_S` per tick) at 200 Hz, and draws a frame every :data:`FRAME_S` (40 frames/s) inside ``server.atomic()``. Only the loop
 touches the world's ``MjData``, the demonstration list and the learned spec.
 
 Several tabs may be open; the hand gizmo is shared and the first tab that grabs it drives the
@@ -37,7 +37,8 @@ from .mjdraw import MjDrawing
 from .overlays import BLUE, CYAN, GREEN, RED, ArrowSet, Markers, Spring, Trail
 from .simlink import DEFAULT_SCENE, WorldLink, make_world, scene_names
 
-TICK_S = 1.0 / 40.0  # loop period [s]: 40 frames/s (smooth, and light on a software renderer)
+TICK_S = 1.0 / 200.0  # loop period [s]: intents are handled and physics stepped at 200 Hz
+FRAME_S = 1.0 / 40.0  # drawn frame period [s]: 40 frames/s (smooth, light on a software renderer)
 MAX_CATCH_UP_S = 0.1  # most simulated time per tick [s]; a slower machine runs below real time
 FORCE_M_PER_N = 0.006  # arrow display scale [m per N]
 VEL_M_PER_M_PER_S = 2.0  # arrow display scale [m per m/s]
@@ -224,9 +225,9 @@ class Studio:
             actions.handle(self, intent)
 
     # ---- the loop -------------------------------------------------------------------------
-    def tick(self, wall_dt: float | None = None) -> None:
+    def tick(self, wall_dt: float | None = None, draw: bool = True) -> None:
         """Drain intents, advance physics by ``wall_dt`` (default: wall time since last tick),
-        draw one frame."""
+        draw one frame (when ``draw``)."""
         now = time.perf_counter()
         if wall_dt is None:
             wall_dt = now - self._last_tick
@@ -245,13 +246,18 @@ class Studio:
             actions.after_step(self)
         self.sim_time_total += n * self.world.timestep
         replaying.poll_batch(self)
-        self.draw()
+        if draw:
+            self.draw()
 
     def run(self) -> None:
+        last_draw = 0.0
         while not self._stop.is_set():
             t0 = time.perf_counter()
+            draw = t0 - last_draw >= FRAME_S - 0.001
+            if draw:
+                last_draw = t0
             try:
-                self.tick()
+                self.tick(draw=draw)
             except ComplyError as exc:  # e.g. the physics blew up: the world was reset
                 self.notify("Simulation", str(exc), error=True)
             except Exception as exc:  # never let the loop die: tell the user and go on

@@ -51,7 +51,7 @@ def python_latency(studio, n: int = 20) -> tuple[list[float], list[float]]:
         t_anchor.append(time.perf_counter() - t0)
         wait_for(lambda: np.linalg.norm(studio.world.tool_position() - x0) > 1e-3, 5, 0.0005)
         t_move.append(time.perf_counter() - t0)
-        time.sleep(0.2)
+        time.sleep(0.5)  # from rest: the next step starts with the arm still
     return t_anchor, t_move
 
 
