@@ -11,7 +11,7 @@ the threshold chosen in the Fig. 5 section) is reported beside it.
 from __future__ import annotations
 
 from learner.combine import ESTIMATORS
-from learner.evaluation import direction_error_deg
+from learner.evaluation import axis_error_deg, direction_error_deg, plane_error_deg
 from scenes.registry import scene_info
 
 from .demos import DemoSet, learn_batches, mean_std
@@ -36,8 +36,27 @@ def direction_errors(demo_set: DemoSet, batch_size: int, estimator: str,
     return errs, axes
 
 
+def compliance_errors(demo_set: DemoSet, batch_size: int, theta_threshold: float) -> list[float]:
+    """Per batch whose axis count is right (robust estimator), how far the compliant axes are
+    from the truth [deg]: one axis against the direction across the valley; two axes, the
+    plane's normal against the learned d (the paper: "two compliant axes forming the plane
+    perpendicular to the learned direction")."""
+    info = scene_info(demo_set.setup.scene)
+    _ref, n_expected = expected(demo_set.setup)
+    out = []
+    for spec in learn_batches(demo_set, batch_size, "robust", theta_threshold):
+        if spec is None or spec.n_compliant_axes != n_expected:
+            continue
+        if n_expected == 1:
+            out.append(axis_error_deg(spec.compliant_axes[0], info.start_region.u_dir))
+        else:
+            out.append(plane_error_deg(spec.compliant_axes[:2], spec.direction))
+    return out
+
+
 def table1(sets: dict[str, DemoSet], batch_size: int, theta_threshold: float) -> dict:
-    """``{setup: {estimator: {mean, std, n, errors, axes, axes_correct}}}``."""
+    """``{setup: {estimator: {mean, std, n, errors, axes, axes_correct}, "compliance": {mean,
+    std}}}``."""
     out = {}
     for name, s in sets.items():
         _ref, n_expected = expected(s.setup)
@@ -48,5 +67,6 @@ def table1(sets: dict[str, DemoSet], batch_size: int, theta_threshold: float) ->
                         "expected_axes": n_expected,
                         "axes_correct": (sum(a == n_expected for a in axes) / len(axes)
                                          if axes else None)}
+        row["compliance"] = mean_std(compliance_errors(s, batch_size, theta_threshold))
         out[name] = row
     return out

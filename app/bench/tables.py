@@ -40,17 +40,21 @@ def table1_rows(res: dict) -> Table:
         rows.append([setup, str(row["robust"]["n"]), _ms(row["robust"]), _ms(row["paper"]),
                      f"{p['mean']} ± {p['std']}" if p else "not published",
                      f"{row['robust']['expected_axes']}",
-                     _pct(row["robust"]["axes_correct"])])
+                     _pct(row["robust"]["axes_correct"]),
+                     _ms(row.get("compliance"))])
     note = ("Direction error [deg] of d over batches of 4 (mean ± sample std), against straight "
             "down (valley, upward funnel) or the funnel's axis (tilted). `robust`: mean direction "
             "of v_f; `Eq. 6`: top eigenvector of the centred Σ_f, as printed. Axis count judged "
             f"with θ threshold {_f(res['theta_threshold_used']['value'], '.2f')} "
             f"({res['theta_threshold_used']['why']}; for the two valley sets this is in-sample, "
-            "the noise section judges it on fresh demonstrations). Paper: human teacher on a "
-            "KUKA LWR4+.")
+            "the noise section judges it on fresh demonstrations). Compliant axes off: one axis "
+            "against the direction across the valley, two axes: the plane's normal against the "
+            "learned d (the paper: the plane perpendicular to the learned direction), over the "
+            "batches with the right count. Paper: human teacher on a KUKA LWR4+.")
     return ("Table I: direction error", ["setup", "batches", "ours, robust [deg]",
                                          "ours, Eq. 6 [deg]", "paper [deg]", "expected axes",
-                                         "axis count right (robust)"], rows, note)
+                                         "axis count right (robust)",
+                                         "compliant axes off [deg]"], rows, note)
 
 
 def theta_rows(res: dict) -> Table:
