@@ -16,6 +16,8 @@ import viser
 
 #: Geom groups drawn (MuJoCo's viewer shows groups 0-2 by default; 3+ are collision/helpers).
 VISIBLE_GROUPS = (0, 1, 2)
+#: Whether bodies cast shadows (a shadow pass per frame costs a software renderer dearly).
+CAST_SHADOWS = True
 #: Size of a plane whose ``geom_size`` is zero ("infinite") [m].
 INFINITE_PLANE_HALF_SIZE_M = 1.5
 
@@ -92,6 +94,7 @@ class MjDrawing:
                     flat_shading=int(model.geom_type[g]) in (mujoco.mjtGeom.mjGEOM_BOX,
                                                              mujoco.mjtGeom.mjGEOM_PLANE),
                     position=model.geom_pos[g], wxyz=model.geom_quat[g],
+                    cast_shadow=CAST_SHADOWS,
                     receive_shadow=int(model.geom_type[g]) == mujoco.mjtGeom.mjGEOM_PLANE)
                 self._nodes.append(node)
 
