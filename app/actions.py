@@ -113,6 +113,19 @@ def do_anchor(studio, intent) -> None:
         studio.hand.move_to(intent.payload["position"])
 
 
+def do_tool_drag(studio, intent) -> None:
+    """The tool dragged directly: the anchor is the pointer plus the grab's offset."""
+    if studio.replay_running or studio.rerun_path is not None:
+        return
+    p = intent.payload
+    if p["phase"] == "start":
+        studio.tool_grab_offset = studio.world.tool_position() - p["grab"]
+    offset = getattr(studio, "tool_grab_offset", np.zeros(3))
+    anchor = p["pointer"] + offset
+    studio.world.set_anchor(anchor)
+    studio.hand.move_to(anchor)
+
+
 def do_hand_refused(studio, intent) -> None:
     a = studio.world.anchor()
     studio.hand.move_to(a if a is not None else studio.world.tool_position())

@@ -1,6 +1,8 @@
 """The teacher's hand: a translation gizmo whose position is the anchor of the virtual spring.
 
-The gizmo lives in the shared scene, so every tab sees it. One tab drives at a time: the first
+The tool itself can be dragged too (:meth:`Hand.attach_tool`): the anchor then follows the
+pointer on a camera-aligned plane through the grab point, offset so that the grab starts with the
+spring at rest. The gizmo lives in the shared scene, so every tab sees it. One tab drives at a time: the first
 whose drag starts owns the hand until its drag ends or it disconnects; drags from other tabs are
 ignored (and the gizmo snaps back for them). Callbacks only record intent: each accepted update
 puts ``("anchor", position=...)`` on the studio's queue.
@@ -39,6 +41,25 @@ class Hand:
                 self.driver = None
         self._put("anchor", position=np.array(self.gizmo.position, dtype=float),
                   phase=phase)
+
+    def attach_tool(self, nodes) -> None:
+        """Let the user drag these mesh handles (the tool's) as well as the gizmo."""
+        for node in nodes:
+            node.on_drag("left")(self._on_tool_drag)
+
+    def _on_tool_drag(self, event) -> None:
+        cid = event.client_id
+        with self._lock:
+            if event.phase == "start" and self.driver is None:
+                self.driver = cid
+            if self.driver is not None and cid != self.driver:
+                self._put("hand_refused", client=event.client)
+                return
+            if event.phase == "end":
+                self.driver = None
+        self._put("tool_drag", phase=event.phase,
+                  grab=np.array(event.start_position, dtype=float),
+                  pointer=np.array(event.end_position, dtype=float))
 
     def release(self, client_id: int) -> None:
         """A driving tab went away: the hand is free again."""

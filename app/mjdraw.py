@@ -68,6 +68,7 @@ class MjDrawing:
         self._frames: dict[int, viser.FrameHandle] = {}
         self._moving: list[int] = []
         self._nodes: list = []
+        self._nodes_by_body: dict[int, list] = {}
         for body_id in range(model.nbody):
             geoms = [g for g in range(model.ngeom)
                      if model.geom_bodyid[g] == body_id
@@ -97,10 +98,19 @@ class MjDrawing:
                     cast_shadow=CAST_SHADOWS,
                     receive_shadow=int(model.geom_type[g]) == mujoco.mjtGeom.mjGEOM_PLANE)
                 self._nodes.append(node)
+                self._nodes_by_body.setdefault(body_id, []).append(node)
 
     @property
     def moving_bodies(self) -> list[int]:
         return list(self._moving)
+
+    def nodes_of(self, body_names) -> list:
+        """The mesh handles drawn for the named bodies (unknown names are skipped)."""
+        out = []
+        for name in body_names:
+            bid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name)
+            out.extend(self._nodes_by_body.get(bid, []))
+        return out
 
     @property
     def n_meshes(self) -> int:
@@ -120,3 +130,4 @@ class MjDrawing:
         self._frames.clear()
         self._moving.clear()
         self._nodes.clear()
+        self._nodes_by_body.clear()

@@ -42,6 +42,7 @@ FRAME_S = 1.0 / 40.0  # drawn frame period [s]: 40 frames/s (smooth, light on a 
 MAX_CATCH_UP_S = 0.1  # most simulated time per tick [s]; a slower machine runs below real time
 FORCE_M_PER_N = 0.006  # arrow display scale [m per N]
 VEL_M_PER_M_PER_S = 2.0  # arrow display scale [m per m/s]
+TOOL_BODIES = ("tool", "ft_sensor", "link7")  # dragging any of these pulls the spring
 EXAMPLES_DIR = Path(__file__).resolve().parents[1] / "sessions"
 
 
@@ -90,6 +91,7 @@ class Studio:
         self.gui = self._build_gui(scene)
         self._build_scene()
         self.hand = Hand(self.server, self.world.tool_position(), self._put)
+        self.hand.attach_tool(self.drawing.nodes_of(TOOL_BODIES))
         self.start_gizmo = self.server.scene.add_transform_controls(
             "/start_gizmo", scale=0.12, disable_rotations=True, opacity=0.8,
             position=self.world.default_start())
@@ -191,6 +193,7 @@ class Studio:
         self.drawing.remove()
         self.drawing = MjDrawing(self.server.scene, self.world.model)
         self.drawing.update(self.world.data, static_too=True)
+        self.hand.attach_tool(self.drawing.nodes_of(TOOL_BODIES))
         self.hand.move_to(self.world.tool_position())
         self.start_gizmo.position = self.world.default_start()
         self.replay_running = False

@@ -328,3 +328,21 @@ def test_comply_with_no_arguments_serves_the_studio_on_loopback(tmp_path):
     finally:
         proc.terminate()
         proc.wait(timeout=20)
+
+
+def test_dragging_the_tool_itself_pulls_the_spring(studio):
+    x0 = studio.world.tool_position()
+    grab = x0 + np.array([0.0, 0.0, 0.05])  # grabbed 5 cm up the tool
+    a = SimpleNamespace(client_id=7, client=None)
+
+    def drag(phase, pointer):
+        return SimpleNamespace(client=None, client_id=7, phase=phase, start_position=grab,
+                               end_position=pointer)
+
+    studio.hand._on_tool_drag(drag("start", grab))
+    studio.hand._on_tool_drag(drag("update", grab + [0.0, 0.0, -0.04]))
+    settle(studio)
+    np.testing.assert_allclose(studio.world.spring.anchor, x0 + [0.0, 0.0, -0.04], atol=1e-9)
+    np.testing.assert_allclose(studio.hand.gizmo.position, x0 + [0.0, 0.0, -0.04], atol=1e-6)
+    studio.hand._on_tool_drag(drag("end", grab + [0.0, 0.0, -0.04]))
+    assert studio.hand.driver is None and a.client_id == 7
