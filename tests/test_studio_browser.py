@@ -153,7 +153,8 @@ def test_the_exported_zip_is_accepted_by_comply_learn(page, studio, tmp_path):
     folder = tmp_path / "unpacked"
     zipfile.ZipFile(path).extractall(folder)
     assert {"session.json", "spec.json", "recording.rrd"} <= set(os.listdir(folder))
-    assert main(["learn", str(folder)]) == 0
+    assert main(["learn", str(folder)]) == 0  # unpacked
+    assert main(["learn", str(path)]) == 0  # and the zip itself
 
 
 def test_a_bad_upload_is_one_clear_notification(page, studio, tmp_path):

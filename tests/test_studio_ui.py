@@ -200,6 +200,8 @@ def test_exported_zip_imports_back_and_comply_learn_reads_it(studio, tmp_path):
     folder = tmp_path / "unpacked"
     zipfile.ZipFile(io.BytesIO(data)).extractall(folder)
     assert main(["learn", str(folder)]) == 0
+    (tmp_path / "export.zip").write_bytes(data)
+    assert main(["learn", str(tmp_path / "export.zip")]) == 0
 
 
 def test_a_bad_upload_is_one_notification_and_changes_nothing(studio):
