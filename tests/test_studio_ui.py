@@ -348,3 +348,16 @@ def test_dragging_the_tool_itself_pulls_the_spring(studio):
     np.testing.assert_allclose(studio.hand.gizmo.position, x0 + [0.0, 0.0, -0.04], atol=1e-6)
     studio.hand._on_tool_drag(drag("end", grab + [0.0, 0.0, -0.04]))
     assert studio.hand.driver is None and a.client_id == 7
+
+
+def test_the_scene_picker_rebuilds_the_world_with_the_scene_defaults(studio):
+    studio.gui.world.scene.value = "funnel-tilted"
+    drive(studio, lambda: studio.world.name == "funnel-tilted")
+    settle(studio)
+    assert studio.world.params["tilt_deg"] == pytest.approx(19.0)
+    assert studio.gui.world.tilt.value == pytest.approx(19.0)
+    studio.gui.world.scene.value = "valley"
+    drive(studio, lambda: studio.world.name == "valley")
+    assert "tilt_deg" not in studio.world.params
+    assert studio.drawing.model is studio.world.model
+    np.testing.assert_allclose(studio.start_gizmo.position, studio.world.default_start())
