@@ -245,7 +245,12 @@ class Studio:
             n, self.step_once = self.step_once, 0
         for _ in range(n):
             actions.before_step(self)
-            self.world.step()
+            try:
+                self.world.step()
+            except ComplyError:  # the physics blew up and the world was reset:
+                if self.recorder is not None:  # keep what was recorded before it
+                    actions.finish_recording(self, None)
+                raise
             actions.after_step(self)
         self.sim_time_total += n * self.world.timestep
         replaying.poll_batch(self)

@@ -127,8 +127,12 @@ class Demonstration:
 
     @property
     def label(self) -> str:
-        """What error messages call this demonstration: its source file, else its name."""
-        return str(self.meta.get("source") or self.name or "demonstration")
+        """What error messages call this demonstration: its source file (which names it), else
+        its name with where it came from."""
+        source, name = str(self.meta.get("source") or ""), self.name or "demonstration"
+        if not source or source == name:
+            return name
+        return source if name in source else f"{name} ({source})"
 
     @property
     def n_samples(self) -> int:

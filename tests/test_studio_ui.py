@@ -361,3 +361,23 @@ def test_the_scene_picker_rebuilds_the_world_with_the_scene_defaults(studio):
     assert "tilt_deg" not in studio.world.params
     assert studio.drawing.model is studio.world.model
     np.testing.assert_allclose(studio.start_gizmo.position, studio.world.default_start())
+
+
+def test_a_simulation_blow_up_while_recording_keeps_the_recording(studio):
+    x0 = studio.world.tool_position()
+    studio.gui.teach.record.value = True
+    drive(studio, lambda: studio.recorder is not None)
+    for k in range(40):
+        studio._put("anchor", position=x0 + [0, 0, -0.002 * k])
+        studio.tick(1 / 60)
+    n_before = studio.recorder.n_samples
+    studio.world.data.qvel[:] = np.nan  # what a diverging integrator leaves behind
+    from learner.errors import ComplyError
+    with pytest.raises(ComplyError, match="unstable"):
+        studio.tick(1 / 60)
+    assert studio.recorder is None and len(studio.store) == 1
+    demo = studio.store.demos[0]
+    assert demo.n_samples >= n_before and np.isfinite(demo.x).all()
+    index = json.loads((studio.store.folder / "session.json").read_text())
+    assert [d["name"] for d in index["demonstrations"]] == [demo.name]
+    assert np.isfinite(studio.world.tool_position()).all()  # the world was reset, not lost
