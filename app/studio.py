@@ -293,7 +293,7 @@ class Studio:
             self.wrist_arrow.set(x[None], FORCE_M_PER_N * r.wrist_N[None])
             self.vel_arrow.set(x[None], VEL_M_PER_M_PER_S * r.velocity_m_per_s[None])
             if self.recorder is not None and self.frames_drawn % 4 == 0:
-                self.trail.set(self.recorder.positions())
+                self.trail.set(self.recorder.positions(), self.recorder.contact_so_far())
             if self.replay_running and self.frames_drawn % 4 == 0 and len(self.replay_x) > 1:
                 self.replay_trail.set(np.array(self.replay_x))
             if self.recorder is not None and self.frames_drawn % 20 == 0 \

@@ -15,7 +15,8 @@ import numpy as np
 
 from learner import Demonstration
 from learner.errors import ComplyError
-from learner.segmentation import contact_mask
+from learner.segmentation import (SegmentationConfig, bridge_gaps, contact_mask,
+                                  hysteresis_mask)
 
 RECORD_RATE_HZ = 100.0
 
@@ -58,6 +59,17 @@ class Recorder:
 
     def positions(self) -> np.ndarray:
         return np.array([r[1] for r in self._rows]).reshape(-1, 3)
+
+    def contact_so_far(self) -> np.ndarray:
+        """(N,) bool: the in-contact phase detected on the samples so far, by the same rule as
+        after Stop (:func:`learner.segmentation.contact_mask`), for the live trail."""
+        n = len(self._rows)
+        if n == 0:
+            return np.zeros(0, dtype=bool)
+        cfg = SegmentationConfig()
+        t = np.array([r[0] for r in self._rows])
+        f = np.linalg.norm(np.array([r[2] for r in self._rows]).reshape(-1, 3), axis=1)
+        return bridge_gaps(hysteresis_mask(f, cfg.on_threshold_n, cfg.off), t, cfg.max_gap_s)
 
     def finish(self) -> Demonstration | None:
         """The demonstration, or None when fewer than 10 samples (0.1 s) were recorded."""

@@ -381,3 +381,19 @@ def test_a_simulation_blow_up_while_recording_keeps_the_recording(studio):
     index = json.loads((studio.store.folder / "session.json").read_text())
     assert [d["name"] for d in index["demonstrations"]] == [demo.name]
     assert np.isfinite(studio.world.tool_position()).all()  # the world was reset, not lost
+
+
+def test_the_live_trail_shows_the_same_contact_phase_as_after_stop():
+    from app.teaching import Recorder, safe_contact_mask
+
+    demo = synthetic_demos(1)[0]
+    rec = Recorder("live", {})
+    for i in range(demo.n_samples):
+        rec.sample(demo.t[i], demo.x[i], demo.f[i], demo.x[i], np.zeros(3), np.zeros(7))
+        if i == demo.n_samples // 2:  # half-way: the phase so far is the start of the final one
+            half = rec.contact_so_far()
+    live = rec.contact_so_far()
+    after = safe_contact_mask(rec.finish())
+    np.testing.assert_array_equal(live, after)
+    assert live.any() and not live.all()
+    np.testing.assert_array_equal(half, after[:half.shape[0]])
