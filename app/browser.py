@@ -59,10 +59,9 @@ def project(camera, point_world: np.ndarray) -> tuple[float, float]:
     OpenCV convention: ``p_c = Rᵀ (p - pos)``, ``u = w/2 + f x_c/z_c``, ``v = h/2 + f y_c/z_c``,
     ``f = h / (2 tan(fov/2))`` with ``fov`` the vertical field of view [rad].
     """
-    from scipy.spatial.transform import Rotation
+    from scenes.frames import quat_wxyz_to_mat
 
-    w, x, y, z = np.asarray(camera.wxyz, dtype=float)
-    R = Rotation.from_quat([x, y, z, w]).as_matrix()
+    R = quat_wxyz_to_mat(camera.wxyz)
     pc = R.T @ (np.asarray(point_world, dtype=float) - np.asarray(camera.position, dtype=float))
     h, wd = float(camera.image_height), float(camera.image_width)
     f = h / (2.0 * np.tan(camera.fov / 2.0))

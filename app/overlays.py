@@ -2,15 +2,16 @@
 
 All positions are world-frame [m]. Arrows carry physical vectors through a display scale
 (``m_per_N`` for forces, ``m_per_m_per_s`` for velocities) so a reader can compare lengths.
-Quaternions are w, x, y, z (viser's and MuJoCo's order); :func:`wxyz_from_matrix` is the one
-conversion from a rotation matrix.
+Quaternions are w, x, y, z (viser's and MuJoCo's order), converted by :mod:`scenes.frames`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import viser
-from scipy.spatial.transform import Rotation
+
+from learner.stiffness import right_handed
+from scenes.frames import mat_to_quat_wxyz
 
 RED = (220, 50, 47)
 GREEN = (60, 170, 60)
@@ -21,20 +22,6 @@ GREY = (140, 140, 140)
 CYAN = (20, 170, 190)
 
 _HIDDEN = np.zeros((1, 2, 3), dtype=np.float32)
-
-
-def wxyz_from_matrix(R: np.ndarray) -> np.ndarray:
-    """Quaternion (w, x, y, z) of a rotation matrix (3, 3); SciPy uses x, y, z, w."""
-    x, y, z, w = Rotation.from_matrix(np.asarray(R, dtype=float)).as_quat()
-    return np.array([w, x, y, z])
-
-
-def right_handed(W: np.ndarray) -> np.ndarray:
-    """Columns of ``W`` (3, 3) with the third flipped when det = -1 (as Eq. 9 of the paper)."""
-    W = np.array(W, dtype=float)
-    if np.linalg.det(W) < 0:
-        W[:, 2] *= -1
-    return W
 
 
 class ArrowSet:
@@ -162,7 +149,7 @@ class Ellipsoid:
 
     def set(self, center: np.ndarray, W: np.ndarray, half_sizes: np.ndarray) -> None:
         self._mesh.position = np.asarray(center, dtype=float)
-        self._mesh.wxyz = wxyz_from_matrix(right_handed(W))
+        self._mesh.wxyz = mat_to_quat_wxyz(right_handed(W))
         self._mesh.scale = tuple(float(max(h, 1e-4)) for h in half_sizes)
         self._mesh.visible = True
 

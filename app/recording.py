@@ -9,7 +9,7 @@ Entities (world frame, metres, newtons, time line ``sim_time`` in seconds from e
 - ``replays/<i>/trail``        LineStrips3D, green on success, red on failure, static
 - ``spec/direction``, ``spec/compliant_axes``, ``spec/sigma_f``, ``spec/sigma_c``
 
-Rerun wants quaternions as x, y, z, w; we convert here, from a rotation matrix, and nowhere else.
+Rerun wants quaternions as x, y, z, w; :mod:`scenes.frames` converts them.
 """
 
 from __future__ import annotations
@@ -19,7 +19,9 @@ from pathlib import Path
 
 import numpy as np
 import rerun as rr
-from scipy.spatial.transform import Rotation
+
+from learner.stiffness import right_handed
+from scenes.frames import mat_to_quat_wxyz, wxyz_to_xyzw
 
 ORANGE, GREY, GREEN, RED, BLUE = (240, 140, 20), (140, 140, 140), (60, 170, 60), (220, 50, 47), \
     (38, 110, 220)
@@ -57,10 +59,7 @@ def _log_spec(rec: rr.RecordingStream, spec, origin: np.ndarray) -> None:
                                spec.eigenvalues_direction, spec.mean_vf),
                               ("sigma_c", spec.eigenvectors_compliant,
                                spec.eigenvalues_compliant, spec.mean_vc)):
-        W = np.array(W, dtype=float)
-        if np.linalg.det(W) < 0:
-            W[:, 2] *= -1
-        xyzw = Rotation.from_matrix(W).as_quat()
+        xyzw = wxyz_to_xyzw(mat_to_quat_wxyz(right_handed(W)))
         half = np.sqrt(np.maximum(np.asarray(lam, dtype=float), 0.0)) + 1e-6
         rec.log(f"spec/{key}", rr.Ellipsoids3D(centers=[np.asarray(mean, dtype=float)],
                                                half_sizes=[half],
