@@ -11,6 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
+from learner.evaluation import direction_error_deg
+
 DEFAULT_THRESHOLD = 8.4
 BATCH_SIZE = 4
 
@@ -55,7 +57,7 @@ def theta_markdown(spec, threshold: float) -> str:
                 1: "**1 compliant axis** (like a valley, direct)",
                 2: "**2 compliant axes** (a plane, like a funnel)"}.get(n, f"{n} axes")
     d = np.asarray(spec.direction, dtype=float)
-    tilt = float(np.degrees(np.arccos(np.clip(-d[2], -1.0, 1.0))))
+    tilt = direction_error_deg(d, [0.0, 0.0, -1.0])
     k = np.linalg.eigvalsh(np.asarray(spec.stiffness, dtype=float))
     return "\n".join([
         f"**θ = {th_txt}** {side} threshold {threshold:.1f} → {decision}",

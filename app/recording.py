@@ -23,6 +23,8 @@ import rerun as rr
 from learner.stiffness import right_handed
 from scenes.frames import mat_to_quat_wxyz, wxyz_to_xyzw
 
+from .teaching import sample_velocity
+
 ORANGE, GREY, GREEN, RED, BLUE = (240, 140, 20), (140, 140, 140), (60, 170, 60), (220, 50, 47), \
     (38, 110, 220)
 
@@ -40,8 +42,7 @@ def _log_demo(rec: rr.RecordingStream, demo, contact: np.ndarray | None) -> None
     t = demo.t - demo.t[0]
     rec.send_columns(f"{base}/force", indexes=[rr.TimeColumn("sim_time", duration=t)],
                      columns=rr.Scalars.columns(scalars=demo.f))
-    v = np.zeros_like(demo.x)
-    v[1:] = np.diff(demo.x, axis=0) / np.diff(demo.t)[:, None]
+    v = sample_velocity(demo.x, demo.t)
     rec.send_columns(f"{base}/speed", indexes=[rr.TimeColumn("sim_time", duration=t)],
                      columns=rr.Scalars.columns(scalars=np.linalg.norm(v, axis=1)))
 

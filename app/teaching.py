@@ -15,8 +15,8 @@ import numpy as np
 
 from learner import Demonstration
 from learner.errors import ComplyError
-from learner.segmentation import (SegmentationConfig, bridge_gaps, contact_mask,
-                                  hysteresis_mask)
+from learner.segmentation import contact_mask, force_contact_mask
+from learner.single import backward_velocity
 
 RECORD_RATE_HZ = 100.0
 
@@ -52,10 +52,7 @@ class Recorder:
         t = np.array([r[0] for r in self._rows])
         x = self.positions()
         f = np.array([r[2] for r in self._rows]).reshape(-1, 3)
-        v = np.zeros_like(x)
-        if len(t) > 1:
-            v[1:] = np.diff(x, axis=0) / np.diff(t)[:, None]
-        return t, x, f, v
+        return t, x, f, sample_velocity(x, t)
 
     def positions(self) -> np.ndarray:
         return np.array([r[1] for r in self._rows]).reshape(-1, 3)
@@ -63,13 +60,10 @@ class Recorder:
     def contact_so_far(self) -> np.ndarray:
         """(N,) bool: the in-contact phase detected on the samples so far, by the same rule as
         after Stop (:func:`learner.segmentation.contact_mask`), for the live trail."""
-        n = len(self._rows)
-        if n == 0:
+        if not self._rows:
             return np.zeros(0, dtype=bool)
-        cfg = SegmentationConfig()
         t = np.array([r[0] for r in self._rows])
-        f = np.linalg.norm(np.array([r[2] for r in self._rows]).reshape(-1, 3), axis=1)
-        return bridge_gaps(hysteresis_mask(f, cfg.on_threshold_n, cfg.off), t, cfg.max_gap_s)
+        return force_contact_mask(t, np.array([r[2] for r in self._rows]).reshape(-1, 3))
 
     def finish(self) -> Demonstration | None:
         """The demonstration, or None when fewer than 10 samples (0.1 s) were recorded."""
@@ -80,10 +74,17 @@ class Recorder:
                              {"anchor": a, "spring_force": s, "q": q}, self.name, self.meta)
 
 
+def sample_velocity(x: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Backward-difference velocity (N, 3) [m/s] (Eq. 1's v(i)) at every sample; v(0) = 0."""
+    v = np.zeros_like(np.asarray(x, dtype=float).reshape(-1, 3))
+    if len(t) > 1:
+        v[1:] = backward_velocity(x, t)
+    return v
+
+
 def demo_velocity(demo: Demonstration) -> np.ndarray:
     """Backward-difference velocity (N, 3) [m/s] (Eq. 1's v(i)); the first sample repeats."""
-    v = np.zeros_like(demo.x)
-    v[1:] = np.diff(demo.x, axis=0) / np.diff(demo.t)[:, None]
+    v = sample_velocity(demo.x, demo.t)
     v[0] = v[1] if len(v) > 1 else 0.0
     return v
 

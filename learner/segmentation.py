@@ -79,15 +79,21 @@ def bridge_gaps(mask: np.ndarray, t: np.ndarray, max_gap_s: float) -> np.ndarray
     return out
 
 
+def force_contact_mask(t: np.ndarray, f: np.ndarray,
+                       config: SegmentationConfig = SegmentationConfig()) -> np.ndarray:
+    """(N,) bool in-contact mask from t (N,) [s] and f (N, 3) [N]: the hysteresis on |f|, short
+    losses of contact bridged (also usable on a recording still under way)."""
+    mask = hysteresis_mask(np.linalg.norm(f, axis=1), config.on_threshold_n, config.off)
+    return bridge_gaps(mask, t, config.max_gap_s)
+
+
 def contact_mask(demo: Demonstration, config: SegmentationConfig = SegmentationConfig()
                  ) -> np.ndarray:
     """(N,) bool in-contact mask: the file's own mask, or the force hysteresis; short losses of
     contact bridged either way."""
     if demo.contact is not None and config.use_file_mask:
-        mask = np.array(demo.contact, dtype=bool)
-    else:
-        mask = hysteresis_mask(np.linalg.norm(demo.f, axis=1), config.on_threshold_n, config.off)
-    return bridge_gaps(mask, demo.t, config.max_gap_s)
+        return bridge_gaps(np.array(demo.contact, dtype=bool), demo.t, config.max_gap_s)
+    return force_contact_mask(demo.t, demo.f, config)
 
 
 def longest_run(mask: np.ndarray) -> tuple[int, int]:

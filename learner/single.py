@@ -32,6 +32,11 @@ class DemoFeatures(NamedTuple):
     phase: slice  # the in-contact samples used
 
 
+def backward_velocity(x: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """v(i) = (x(i) - x(i-1)) / τ_i for i = 1..n-1: (n-1, 3) [m/s] from x (n, 3), t (n,)."""
+    return np.diff(x, axis=0) / np.diff(t)[:, None]
+
+
 def velocity_and_force_means(x: np.ndarray, f: np.ndarray, t: np.ndarray
                              ) -> tuple[np.ndarray, np.ndarray]:
     """v̄ (3,) [m/s] by backward differences and f̄ (3,) [N] over samples already in contact.
@@ -39,7 +44,7 @@ def velocity_and_force_means(x: np.ndarray, f: np.ndarray, t: np.ndarray
     v(i) exists for i >= 1 only (it needs x(i-1) inside the phase), so f̄ is taken over the same
     samples 1..n-1 to keep both means on one time base.
     """
-    v = np.diff(x, axis=0) / np.diff(t)[:, None]  # (n-1, 3)
+    v = backward_velocity(x, t)  # (n-1, 3)
     return v.mean(axis=0), f[1:].mean(axis=0)
 
 

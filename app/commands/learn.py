@@ -10,8 +10,11 @@ import numpy as np
 from app.inputs import load_demonstrations
 from learner import learn
 from learner.combine import DEFAULT_ESTIMATOR, ESTIMATORS
+from learner.evaluation import direction_error_deg
 from learner.spec import DEFAULT_THETA_THRESHOLD, LearnedSpec, save_spec
 from learner.stiffness import DEFAULT_K
+
+DOWN = np.array([0.0, 0.0, -1.0])
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -40,7 +43,7 @@ def _vec(v: np.ndarray) -> str:
 
 def summary(spec: LearnedSpec) -> str:
     """A readable summary of a learned spec."""
-    down = float(np.degrees(np.arccos(np.clip(-spec.direction[2], -1, 1))))
+    down = direction_error_deg(spec.direction, DOWN)
     theta = "inf" if not np.isfinite(spec.theta) else f"{spec.theta:.2f}"
     decision = {0: "no compliant motion: stiff in every direction",
                 1: "1 compliant axis", 2: "2 compliant axes"}[spec.n_compliant_axes]
