@@ -16,7 +16,8 @@ import sys
 from learner.errors import ComplyError
 
 #: Sub-command modules of :mod:`app.cli`, in the order ``comply --help`` lists them.
-COMMANDS = ("learn", "calibrate", "serve", "scenes", "teach", "replay", "bench", "export")
+COMMANDS = ("learn", "calibrate", "serve", "scenes", "teach", "replay", "bench", "export",
+            "sweep")
 
 #: What ``comply`` with no arguments runs (when registered).
 DEFAULT_COMMAND = "serve"
