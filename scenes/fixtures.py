@@ -107,8 +107,15 @@ def build_hole(body, g, friction):
     _slab(body, "hole_floor", rc + 0.03, rc + 0.03, g["base"], friction)
 
 
+def build_peg_hole(body, g, friction):
+    """The peg's hole: :func:`build_hole`'s rings at the peg's sizes (a cylindrical hole with a
+    45° chamfer, a flat top and a floor); the walls are 24 flat strips, so the hole is a 24-gon
+    whose flats lie at ``hole_radius`` (its corners 0.9 % further out)."""
+    build_hole(body, g, friction)
+
+
 _KINDS = {"valley": build_valley, "funnel": build_funnel, "groove": build_groove,
-          "hole": build_hole}
+          "hole": build_hole, "peg_hole": build_peg_hole}
 
 
 def add_fixture(spec: mujoco.MjSpec, info: SceneInfo) -> None:

@@ -46,5 +46,28 @@ def orientation_error(R_desired, R) -> np.ndarray:
     return v
 
 
+def rotation_about(axis, angle_rad: float) -> np.ndarray:
+    """Rotation matrix (3, 3) turning by ``angle_rad`` about the unit ``axis`` (3,) (Rodrigues)."""
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(angle_rad) * K + (1 - np.cos(angle_rad)) * K @ K
+
+
+def rpy_deg_to_mat(roll_deg: float, pitch_deg: float, yaw_deg: float) -> np.ndarray:
+    """``Rz(yaw) Ry(pitch) Rx(roll)`` (3, 3): roll, pitch and yaw [deg] about the world x, y
+    and z axes, applied in that order."""
+    r, p, y = np.deg2rad([roll_deg, pitch_deg, yaw_deg])
+    return rotation_about([0, 0, 1.0], y) @ rotation_about([0, 1.0, 0], p) \
+        @ rotation_about([1.0, 0, 0], r)
+
+
+def tool_rotation_from_rpy(rpy_deg) -> np.ndarray:
+    """The tool's orientation (3, 3) at a start tilted by ``rpy_deg`` (roll, pitch, yaw [deg],
+    :func:`rpy_deg_to_mat`, world axes) from pointing straight down (:data:`R_TOOL_DOWN`):
+    ``(0, 0, 0)`` is the orientation of every start of the paper's scenes."""
+    return rpy_deg_to_mat(*rpy_deg) @ R_TOOL_DOWN
+
+
 #: The tool points straight down: flange z -> world -z, flange y -> world y (the home posture's).
 R_TOOL_DOWN = np.array([[-1.0, 0, 0], [0, 1.0, 0], [0, 0, -1.0]])

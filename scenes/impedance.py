@@ -9,7 +9,20 @@ own damping (d_FRI = 0.7) and dynamics compensation. Here ``f_dyn`` is pinocchio
 ``nonLinearEffects`` (gravity, Coriolis), and D is the KUKA reading of d_FRI = 0.7 as a damping
 *ratio*: ``D = 2 · 0.7 · sqrt(k · m_ref) · I`` with k = 500 N/m and m_ref = 1.5 kg, about
 38 N·s/m, on every axis (so the compliant axes do not drift). The orientation is held stiff
-(k_rot = 60 N·m/rad) and the posture is kept in the null space.
+(k_rot = 60 N·m/rad) at ``R_hold`` (the tool pointing down, the orientation every start of the
+paper's scenes has) and the posture is kept in the null space.
+
+**6-D** (a spec learned with ``dof=6``, docs/six_d.md): the rotational block of the same law,
+``M = K_rot e_rot - D_rot ω`` about the tool tip, with ``K_rot = R_r V_r R_rᵀ`` [N·m/rad] from the
+spec instead of ``k_rot I``, and the hold orientation the start's; when the spec has a rotational
+direction d_r the target orientation turns about it at ω_des (Eq. 12 for rotation,
+``R*_t = exp(d_r ω_des Δt) R*_{t-1}``), under the same kind of stopping rule (its rotational push
+``d_rᵀ K_rot e_rot`` below ``torque_limit``). The rotational damping is isotropic, like D:
+``D_rot = c_rot I`` with ``c_rot`` from the spec's rotational k by :func:`rotational_damping_for`:
+1.0 N·m·s/rad at 60 N·m/rad, scaled with √k (a constant damping ratio). The 3-D hold's
+3 N·m·s/rad let the chamfer turn the peg upright from 38 of 48 tilted starts, 1.5 from 48 and
+1.0 from 48 with more margin (docs/six_d.md); the arm's own joint damping adds about
+1.3 N·m·s/rad about the horizontal axes through the tip.
 
 Eq. 12, feed-forward at 100 Hz: ``x*_t = x*_{t-1} + d v_des Δt``.
 
@@ -29,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .frames import R_TOOL_DOWN
+from .frames import R_TOOL_DOWN, rotation_about
 from .robot import N_JOINTS
 from .task_space import TaskSpace, rotation_error_map
 
@@ -41,6 +54,10 @@ DAMPING_RATIO = 0.7  # the paper's d_FRI, read as a damping ratio
 M_REF = 1.5  # [kg] reference Cartesian mass for D
 PUSH_LIMIT = 10.0  # [N] stopping rule threshold
 K_STIFF = 3000.0  # [N/m] stiff baseline
+K_ROT_HOLD = 60.0  # [N·m/rad] the orientation hold of a 3-D spec
+C_ROT_HOLD = 3.0  # [N·m·s/rad] its damping
+C_ROT_6D = 1.0  # [N·m·s/rad] a 6-D spec's rotational damping at K_ROT_HOLD (module docstring)
+TORQUE_LIMIT = 0.5  # [N·m] the rotational stopping rule's threshold
 
 
 def damping_for(k: float, ratio: float = DAMPING_RATIO, mass: float = M_REF) -> float:
@@ -48,12 +65,21 @@ def damping_for(k: float, ratio: float = DAMPING_RATIO, mass: float = M_REF) -> 
     return 2.0 * ratio * np.sqrt(k * mass)
 
 
+def rotational_damping_for(k_rot: float) -> float:
+    """A 6-D spec's rotational damping [N·m·s/rad] for its rotational k [N·m/rad]:
+    ``C_ROT_6D · sqrt(k_rot / K_ROT_HOLD)``, i.e. ``2 ζ sqrt(k_rot I)`` with ζ = 0.7 and the
+    reference inertia I = 0.0085 kg·m² at which 1.0 N·m·s/rad is that ratio at 60 N·m/rad (a
+    value chosen by measurement, module docstring, not a measured inertia)."""
+    return C_ROT_6D * float(np.sqrt(max(k_rot, 0.0) / K_ROT_HOLD))
+
+
 @dataclass(frozen=True)
 class ImpedanceParams:
     damping: float = damping_for(K_PAPER)  # [N·s/m] D, isotropic
     push_limit: float = PUSH_LIMIT  # [N]
-    k_rot: float = 60.0  # [N·m/rad]
-    c_rot: float = 3.0  # [N·m·s/rad]
+    k_rot: float = K_ROT_HOLD  # [N·m/rad] the hold, when no rotational stiffness is given
+    c_rot: float = C_ROT_HOLD  # [N·m·s/rad]
+    torque_limit: float = TORQUE_LIMIT  # [N·m] rotational stopping rule (6-D, with d_r)
     k_null: float = 5.0  # [N·m/rad]
     c_null: float = 1.0  # [N·m·s/rad]
 
@@ -62,23 +88,37 @@ class ImpedanceController:
     """Eq. 8 + Eq. 12, steppable: the simulator calls :meth:`compute` every physics step.
 
     ``stiffness`` (3, 3) [N/m], ``direction`` (3,) unit d, ``speed`` v_des [m/s]. The target x*
-    (:attr:`anchor`) starts at the tip position on :meth:`reset`."""
+    (:attr:`anchor`) starts at the tip position on :meth:`reset`. ``R_hold`` (3, 3) is the
+    orientation held (the start's). ``rotational_stiffness`` (3, 3) [N·m/rad] replaces the
+    hold's ``k_rot I`` (6-D); ``rotational_direction`` (3,) unit d_r (or None) and
+    ``rotational_speed`` ω_des [rad/s] turn the held orientation (module docstring)."""
 
     def __init__(self, stiffness, direction, speed: float,
-                 params: ImpedanceParams = ImpedanceParams(), R_hold=R_TOOL_DOWN):
+                 params: ImpedanceParams = ImpedanceParams(), R_hold=R_TOOL_DOWN,
+                 rotational_stiffness=None, rotational_direction=None,
+                 rotational_speed: float = 0.0):
         self.K = np.asarray(stiffness, dtype=float).reshape(3, 3)
         d = np.asarray(direction, dtype=float)
         self.d = d / np.linalg.norm(d)
         self._dK = self.d @ self.K  # dᵀ K (3,), for the stopping rule
         self.speed = float(speed)
         self.params = params
-        self.R_hold = np.asarray(R_hold, dtype=float)
+        self.R_hold = np.array(R_hold, dtype=float)
+        self.K_rot = (params.k_rot * np.eye(3) if rotational_stiffness is None
+                      else np.asarray(rotational_stiffness, dtype=float).reshape(3, 3))
+        self.d_rot = None
+        if rotational_direction is not None and rotational_speed > 0:
+            d_r = np.asarray(rotational_direction, dtype=float)
+            self.d_rot = d_r / np.linalg.norm(d_r)
+        self.rotational_speed = float(rotational_speed)
         # W = K6 e - D6 J q̇ as one product [K6, -D6] @ [e; J q̇] on a preallocated 12-vector
         self._KD = np.zeros((6, 12))
         self._KD[:3, :3] = self.K
-        self._KD[3:6, 3:6] = params.k_rot * np.eye(3)
+        self._KD[3:6, 3:6] = self.K_rot
         self._KD[:, 6:] = -np.diag([params.damping] * 3 + [params.c_rot] * 3)
         self._rot_map = rotation_error_map(self.R_hold)  # e_rot = A vec(R)
+        self.R_target = self.R_hold.copy()  # R*, turned about d_r when the spec has one
+        self.rotation_holding = False  # the rotational stopping rule is engaged
         self._z = np.zeros(12)
         self._e_pos, self._e_rot, self._twist = self._z[:3], self._z[3:6], self._z[6:]
         self._W = np.zeros(6)
@@ -92,16 +132,36 @@ class ImpedanceController:
         """(3,) [N] ``K (x* - x) - D ẋ`` of the last step (Eq. 8; a copy)."""
         return self._W[:3].copy()
 
-    @classmethod
-    def from_spec(cls, spec, params: ImpedanceParams = ImpedanceParams()):
-        """From a :class:`learner.LearnedSpec` (its K, d and v_des)."""
-        return cls(spec.stiffness, spec.direction, spec.speed, params)
+    @property
+    def orientation_anchor(self) -> np.ndarray:
+        """(3, 3) the target orientation R* (the hold, turning about d_r for a 6-D spec)."""
+        return self.R_target.copy()
+
+    @property
+    def cartesian_torque(self) -> np.ndarray:
+        """(3,) [N·m] ``K_rot e_rot - D_rot ω`` of the last step, about the tip (a copy)."""
+        return self._W[3:].copy()
 
     @classmethod
-    def stiff_baseline(cls, direction, speed: float, k: float = K_STIFF):
+    def from_spec(cls, spec, params: ImpedanceParams | None = None, R_hold=R_TOOL_DOWN):
+        """From a :class:`learner.LearnedSpec` (its K, d and v_des; for a 6-D spec also its
+        K_rot, d_r and ω_des, with ``c_rot`` derived from its rotational k), holding
+        ``R_hold`` (3, 3)."""
+        rot = getattr(spec, "rotational", None)
+        if rot is None:
+            return cls(spec.stiffness, spec.direction, spec.speed,
+                       ImpedanceParams() if params is None else params, R_hold)
+        if params is None:
+            params = ImpedanceParams(c_rot=rotational_damping_for(rot.k))
+        return cls(spec.stiffness, spec.direction, spec.speed, params, R_hold,
+                   rotational_stiffness=rot.stiffness, rotational_direction=rot.direction,
+                   rotational_speed=rot.speed)
+
+    @classmethod
+    def stiff_baseline(cls, direction, speed: float, k: float = K_STIFF, R_hold=R_TOOL_DOWN):
         """Position control along d: ``K = k I``, damping ratio 0.7."""
         params = ImpedanceParams(damping=damping_for(k))
-        return cls(k * np.eye(3), direction, speed, params)
+        return cls(k * np.eye(3), direction, speed, params, R_hold)
 
     def reset(self, sim) -> None:
         data = sim.data
@@ -120,6 +180,12 @@ class ImpedanceController:
         self.anchor = sim.tip_position()
         self.q_posture = sim.q
         self.holding = False
+        self.rotation_holding = False
+        if self.d_rot is not None:  # R* turns: start it at the hold orientation again
+            self.R_target = self.R_hold.copy()
+            self._rot_map = rotation_error_map(self.R_target)
+            self._dR = rotation_about(self.d_rot, self.rotational_speed * sim.control_period)
+            self._drK = self.d_rot @ self.K_rot
         self._W[:] = 0.0
 
     def push(self, x) -> float:
@@ -146,6 +212,8 @@ class ImpedanceController:
             self.holding = self.push(x) >= p.push_limit
             if not self.holding:
                 self.anchor = self.anchor + self._dx
+            if self.d_rot is not None:
+                self._turn_target()
         np.subtract(self.anchor, x, out=self._e_pos)
         np.dot(self._rot_map, self._R_vec, out=self._e_rot)  # small-angle rotation error [rad]
         W, tau = self._W, self._tau
@@ -153,3 +221,12 @@ class ImpedanceController:
         np.dot(W, J, out=tau)  # Jᵀ W
         tau += _nonlinear(model, pdata, q, qd)  # f_dyn (gravity, Coriolis)
         np.add(tau, ts.tau_posture, out=self._ctrl)
+
+    def _turn_target(self) -> None:
+        """Eq. 12 for rotation (100 Hz): ``R* <- exp(d_r ω_des Δt) R*`` while the rotational
+        push ``d_rᵀ K_rot e_rot`` is below ``torque_limit`` (6-D specs with a direction only)."""
+        e_rot = self._rot_map @ self._R_vec
+        self.rotation_holding = float(self._drK @ e_rot) >= self.params.torque_limit
+        if not self.rotation_holding:
+            self.R_target = self._dR @ self.R_target
+            self._rot_map = rotation_error_map(self.R_target)

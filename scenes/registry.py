@@ -12,6 +12,12 @@ default friction μ = 0.25 is a plastic/steel pen tip on aluminium (0.2-0.3); μ
 
 Scenes take parameters (``friction``, and ``tilt_deg`` for funnels): :func:`scene_info` gives the
 ground truth for any parameters; :data:`SCENES` holds the defaults, sorted by name.
+
+Beyond the paper, ``peg-in-hole`` needs the tool to turn as well: a cylindrical peg (``tool``
+``"peg"``) that starts tilted by up to ``max_start_tilt_deg`` about a horizontal axis goes into a
+chamfered hole of little clearance only if its orientation is compliant about the horizontal
+axes (``rotational``; ``expected_rotational_compliant_axes`` = 2). Its goal is the peg's tip, the
+centre of its flat end, on the hole's floor.
 """
 
 from __future__ import annotations
@@ -23,7 +29,7 @@ import numpy as np
 
 from learner.errors import ComplyError
 
-from .robot import TIP_RADIUS
+from .robot import PEG_RADIUS, TIP_RADIUS
 
 DEFAULT_FRICTION = 0.25
 #: Where every fixture stands: its local origin in the world [m] (in front of the arm).
@@ -121,7 +127,7 @@ class SceneInfo:
 
     name: str
     title: str
-    kind: str  # fixture builder: "valley" | "funnel" | "groove" | "hole"
+    kind: str  # fixture builder: "valley" | "funnel" | "groove" | "hole" | "peg_hole"
     goal: np.ndarray  # (3,) [m] tool-tip centre at the end
     expected_direction: np.ndarray  # (3,) unit
     expected_compliant_axes: int
@@ -135,6 +141,10 @@ class SceneInfo:
     goal_half_length: float = 0.0  # [m]
     geometry: dict[str, float] = field(default_factory=dict)  # fixture dimensions [m]
     tolerance: float = SUCCESS_TOLERANCE  # [m]
+    tool: str = "pen"  # the tool the arm holds (scenes.robot.TOOLS)
+    rotational: bool = False  # the task needs rotational compliance
+    expected_rotational_compliant_axes: int | None = None  # for the rotational ones
+    max_start_tilt_deg: float = 0.0  # [deg] starts tilted up to this about a horizontal axis
 
     @property
     def params(self) -> dict[str, float]:
@@ -171,6 +181,11 @@ class SceneInfo:
         if self.goal_axis is not None:
             d["goal_axis"] = self.goal_axis.tolist()
             d["goal_half_length"] = self.goal_half_length
+        d["tool"] = self.tool
+        d["rotational"] = self.rotational
+        if self.rotational:
+            d["expected_rotational_compliant_axes"] = self.expected_rotational_compliant_axes
+            d["max_start_tilt_deg"] = self.max_start_tilt_deg
         return d
 
 
@@ -179,6 +194,12 @@ VALLEY = dict(half_width=0.07, length=0.30, base=0.01)  # 45° plates, bottom li
 FUNNEL = dict(rim_radius=0.06, bottom_radius=0.006, base=0.01, half_angle_deg=45.0)
 GROOVE = dict(half_width=0.035, wall_angle_deg=60.0, length=0.24, base=0.01)  # V along x
 HOLE = dict(chamfer_radius=0.03, hole_radius=0.003, hole_depth=0.015, base=0.01)
+#: The peg's hole: 0.6 mm of diametral clearance around the 10 mm peg (docs/six_d.md), a 45°
+#: chamfer out to 15 mm, 20 mm deep.
+PEG_HOLE = dict(chamfer_radius=0.015, hole_radius=PEG_RADIUS + 0.0003, hole_depth=0.020,
+                base=0.01)
+#: The peg counts as in when its tip is within this of the hole's floor centre [m].
+PEG_TOLERANCE = 0.003
 
 
 def _valley(name: str, friction: float, **_) -> SceneInfo:
@@ -235,11 +256,30 @@ def _hole(name: str, friction: float, **_) -> SceneInfo:
                      opening_radius=g["chamfer_radius"], geometry=dict(g))
 
 
+def _peg_hole(name: str, friction: float, **_) -> SceneInfo:
+    g = PEG_HOLE
+    floor = FIXTURE_ORIGIN + [0, 0, g["base"]]  # the goal: the peg's flat end on the floor
+    rim = floor + [0, 0, g["hole_depth"] + g["chamfer_radius"] - g["hole_radius"]]
+    # starts from which the peg lands on the chamfer, not on the flat top around it, even when
+    # pushed 6-8° off the axis: 4 mm off the axis at most, 10-25 mm above the rim (a drift of
+    # up to 3.5 mm on the way down leaves the peg's edge within 12.5 of the chamfer's 15 mm)
+    # (invalid starts: 22-24 mm off the axis, the whole peg over the flat top beyond the chamfer)
+    region = StartRegion(rim, np.array([0, 0, 1.0]), np.array([1.0, 0, 0]), 0.004, 0.0, "disk",
+                         height=(0.01, 0.025), outside_factor=5.5)
+    return SceneInfo(name, "Peg in a chamfered hole: a 10 mm peg, 0.6 mm of clearance, tilted "
+                     "starts", "peg_hole", floor, np.array([0, 0, -1.0]), 2, region, 45.0,
+                     friction, opening_center=rim, opening_radius=g["chamfer_radius"],
+                     geometry=dict(g, peg_radius=PEG_RADIUS), tolerance=PEG_TOLERANCE,
+                     tool="peg", rotational=True, expected_rotational_compliant_axes=2,
+                     max_start_tilt_deg=15.0)
+
+
 _BUILDERS = {
     "chamfered-hole": (_hole, {}),
     "funnel": (_funnel, {"tilt_deg": 0.0}),
     "funnel-tilted": (_funnel, {"tilt_deg": 19.0}),
     "groove": (_groove, {}),
+    "peg-in-hole": (_peg_hole, {}),
     "valley": (_valley, {}),
 }
 

@@ -1,8 +1,16 @@
 """Run a learned spec (or the stiff baseline) from a start to completion and judge it.
 
-A start is the tool tip's position in the world frame [m]; the arm is put there by IK with the
-tool pointing down. A start the arm cannot reach raises :class:`UnreachableStart`; a start where
-the tool would be inside a fixture raises :class:`StartInsideFixture` (both exit 2 on the CLI).
+A start is the tool tip's position in the world frame [m] and, optionally, the tool's orientation
+there (``start_rpy_deg``: roll, pitch, yaw [deg] about the world axes from pointing straight down,
+:func:`scenes.frames.tool_rotation_from_rpy`); the arm is put there by IK (the tool pointing down
+without it). A start the arm cannot reach raises :class:`UnreachableStart`; a start where the tool
+would be inside a fixture raises :class:`StartInsideFixture` (both exit 2 on the CLI).
+
+The controller holds the start's orientation: stiffly (k_rot = 60 N·m/rad, the 3-D spec's hold,
+unchanged for starts pointing down), or with the rotational stiffness of a 6-D spec
+(:mod:`scenes.impedance`), so a 3-D and a 6-D spec from the same tilted start compare directly.
+Baselines: ``stiff`` (position control, K = 3000 N/m I, the stiff hold) and ``soft-wrist`` (the
+spec's translational K with a uniformly soft wrist, ``K_rot = K_ROT_SOFT I``).
 
 The run ends when the tip has been still (< 2 mm/s) for 0.5 s with the stopping rule engaged
 (:mod:`scenes.impedance`), or at ``max_duration``. Success: the final tip within the scene's
@@ -18,13 +26,16 @@ import numpy as np
 
 from learner.errors import ComplyError
 
-from .impedance import ImpedanceController
+from .frames import R_TOOL_DOWN, tool_rotation_from_rpy
+from .impedance import ImpedanceController, ImpedanceParams, rotational_damping_for
 from .kinematics import UnreachableStart
 from .sim import Simulator
 from .world import World
 
 STILL_SPEED = 0.002  # [m/s]
 STILL_TIME = 0.5  # [s]
+BASELINES = ("stiff", "soft-wrist")
+K_ROT_SOFT = 2.0  # [N·m/rad] the soft-wrist baseline, about every axis (docs/six_d.md)
 
 
 class StartInsideFixture(ComplyError):
@@ -39,22 +50,45 @@ class ReplayResult:
     max_contact_force: float  # [N] largest total contact force on the tool (100 Hz samples)
     duration: float  # [s] simulated
     settled: bool  # ended by the stillness rule (else by max_duration)
-    controller: str  # "impedance" | "stiff"
+    controller: str  # "impedance" | "stiff" | "soft-wrist"
     trajectory: np.ndarray  # (N, 3) [m] tip at 100 Hz
+    #: [N·m] largest |torque| the tool exerted about its tip (tared wrist sensor, 100 Hz)
+    max_tip_torque: float = 0.0
+    #: the tool's tilt from pointing down at the end [deg] (None unless the start gave one)
+    final_tilt_deg: float | None = None
+    start_rpy_deg: tuple[float, float, float] | None = None
 
     def to_dict(self) -> dict:
-        return {"success": self.success, "final_position": self.final_position.tolist(),
-                "goal_distance": self.goal_distance, "max_contact_force": self.max_contact_force,
-                "duration": self.duration, "settled": self.settled,
-                "controller": self.controller}
+        d = {"success": self.success, "final_position": self.final_position.tolist(),
+             "goal_distance": self.goal_distance, "max_contact_force": self.max_contact_force,
+             "duration": self.duration, "settled": self.settled,
+             "controller": self.controller}
+        if self.start_rpy_deg is not None:
+            d["start_rpy_deg"] = list(self.start_rpy_deg)
+            d["max_tip_torque"] = self.max_tip_torque
+            d["final_tilt_deg"] = self.final_tilt_deg
+        return d
 
 
-def place_at_start(sim: Simulator, start) -> np.ndarray:
-    """Put the arm at rest with the tip at ``start`` (3,) [m]; returns q (7,) [rad]."""
+def start_rotation(start_rpy_deg) -> np.ndarray:
+    """The tool's orientation (3, 3) at a start tilted by ``start_rpy_deg`` (None: pointing
+    down); a one-line :class:`ComplyError` unless it is three finite numbers within ±90°."""
+    if start_rpy_deg is None:
+        return R_TOOL_DOWN
+    rpy = np.asarray(start_rpy_deg, dtype=float)
+    if rpy.shape != (3,) or not np.isfinite(rpy).all() or (np.abs(rpy) > 90).any():
+        raise ComplyError(f"start-rpy: expected three finite angles R P Y in degrees within "
+                          f"±90, got {np.asarray(start_rpy_deg).tolist()}")
+    return tool_rotation_from_rpy(rpy)
+
+
+def place_at_start(sim: Simulator, start, R_tool=None) -> np.ndarray:
+    """Put the arm at rest with the tip at ``start`` (3,) [m] and the tool at ``R_tool`` (3, 3)
+    (None: pointing down); returns q (7,) [rad]."""
     start = np.asarray(start, dtype=float)
     if start.shape != (3,) or not np.isfinite(start).all():
         raise ComplyError(f"start: expected three finite numbers X Y Z in metres, got {start}")
-    q = sim.kin.solve_ik(start)
+    q = sim.kin.solve_ik(start) if R_tool is None else sim.kin.solve_ik(start, R_tool)
     sim.reset(q)
     region = sim.world.scene.start_region
     suggestion = np.round(region.center + 0.03 * region.axis, 3).tolist()
@@ -71,12 +105,19 @@ def place_at_start(sim: Simulator, start) -> np.ndarray:
     return q
 
 
-def make_controller(spec, baseline: str | None = None) -> ImpedanceController:
+def make_controller(spec, baseline: str | None = None, R_hold=R_TOOL_DOWN
+                    ) -> ImpedanceController:
+    """The spec's impedance (6-D when the spec is), or a baseline (:data:`BASELINES`), holding
+    ``R_hold`` (3, 3)."""
     if baseline is None:
-        return ImpedanceController.from_spec(spec)
+        return ImpedanceController.from_spec(spec, R_hold=R_hold)
     if baseline == "stiff":
-        return ImpedanceController.stiff_baseline(spec.direction, spec.speed)
-    raise ComplyError(f"baseline: expected 'stiff', got {baseline!r}")
+        return ImpedanceController.stiff_baseline(spec.direction, spec.speed, R_hold=R_hold)
+    if baseline == "soft-wrist":
+        params = ImpedanceParams(c_rot=rotational_damping_for(K_ROT_SOFT))
+        return ImpedanceController(spec.stiffness, spec.direction, spec.speed, params, R_hold,
+                                   rotational_stiffness=K_ROT_SOFT * np.eye(3))
+    raise ComplyError(f"baseline: expected one of {', '.join(BASELINES)}, got {baseline!r}")
 
 
 class ReplayRun:
@@ -89,14 +130,18 @@ class ReplayRun:
     back its own controller afterwards). The run is the same either way."""
 
     def __init__(self, world: World, spec, start, baseline: str | None = None,
-                 max_duration: float | None = None, sim: Simulator | None = None):
+                 max_duration: float | None = None, sim: Simulator | None = None,
+                 start_rpy_deg=None):
         if sim is not None and sim.world is not world:
             raise ComplyError("replay: the simulator given belongs to another world")
         self.world = world
+        R_start = start_rotation(start_rpy_deg)
+        self.start_rpy_deg = None if start_rpy_deg is None else tuple(
+            float(a) for a in start_rpy_deg)
         self.sim = Simulator(world) if sim is None else sim
         self.start = np.asarray(start, dtype=float)
-        place_at_start(self.sim, self.start)
-        self.controller = make_controller(spec, baseline)
+        place_at_start(self.sim, self.start, None if start_rpy_deg is None else R_start)
+        self.controller = make_controller(spec, baseline, R_start)
         self.sim.set_controller(self.controller)
         self.baseline = baseline
         if max_duration is None:
@@ -107,6 +152,7 @@ class ReplayRun:
         self._still = 0.0
         self.settled = False
         self.max_contact_force = 0.0
+        self.max_tip_torque = 0.0
         self.trajectory: list[np.ndarray] = []
 
     @property
@@ -124,6 +170,9 @@ class ReplayRun:
         self.trajectory.append(sim.tip_position())
         self.max_contact_force = max(self.max_contact_force,
                                      float(np.linalg.norm(sim.contact_force())))
+        if self.start_rpy_deg is not None:
+            self.max_tip_torque = max(self.max_tip_torque,
+                                      float(np.linalg.norm(sim.tip_torque())))
         slow = np.linalg.norm(sim.tip_velocity()) < STILL_SPEED
         held = slow and self.controller.holding
         self._still = self._still + sim.control_period if held else 0.0
@@ -132,21 +181,29 @@ class ReplayRun:
     def result(self) -> ReplayResult:
         final = self.sim.tip_position()
         dist = self.world.scene.goal_distance(final)
+        tilt = None
+        if self.start_rpy_deg is not None:
+            R = self.sim.tip_rotation()
+            tilt = float(np.degrees(np.arccos(np.clip(-R[2, 2], -1.0, 1.0))))
         return ReplayResult(bool(dist <= self.world.scene.tolerance), final, dist,
                             self.max_contact_force, self.sim.t, self.settled,
                             "impedance" if self.baseline is None else self.baseline,
-                            np.array(self.trajectory).reshape(-1, 3))
+                            np.array(self.trajectory).reshape(-1, 3), self.max_tip_torque,
+                            tilt, self.start_rpy_deg)
 
 
 def run_replay(world: World, spec, start, baseline: str | None = None,
-               max_duration: float | None = None) -> ReplayResult:
+               max_duration: float | None = None, start_rpy_deg=None) -> ReplayResult:
     """Reproduce ``spec`` (a :class:`learner.LearnedSpec`, or anything with ``stiffness``,
-    ``direction``, ``speed``) from ``start`` (3,) [m] until settled or ``max_duration`` [s]."""
-    run = ReplayRun(world, spec, start, baseline, max_duration)
+    ``direction``, ``speed``; 6-D when it has a ``rotational`` part) from ``start`` (3,) [m],
+    tilted by ``start_rpy_deg`` (3,) [deg] (None: pointing down), until settled or
+    ``max_duration`` [s]."""
+    run = ReplayRun(world, spec, start, baseline, max_duration, start_rpy_deg=start_rpy_deg)
     while not run.done:
         run.tick()
     return run.result()
 
 
 __all__ = ["ReplayResult", "ReplayRun", "run_replay", "place_at_start", "make_controller",
-           "StartInsideFixture", "UnreachableStart"]
+           "start_rotation", "StartInsideFixture", "UnreachableStart", "BASELINES",
+           "K_ROT_SOFT"]

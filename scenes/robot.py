@@ -9,11 +9,15 @@ arm stands straight up at q = 0); the shoulder (joint 2) is 0.31 m above the bas
 Below the flange hang, in order:
 
 - ``ft_sensor``: the ATI mini45 (45 mm diameter, 15.7 mm thick, 92 g);
-- ``tool``: a pen (mount + 120 mm shaft of 5 mm radius + a 4 mm ball tip), 100 g.
+- ``tool``: a pen (mount + 120 mm shaft of 5 mm radius + a 4 mm ball tip), 100 g; or, for the
+  ``peg-in-hole`` scene (``tool="peg"``), a cylindrical peg of 5 mm radius with a flat end, as
+  long and as heavy as the pen, so that both tools have the same mass, centre of mass and inertia
+  and one pinocchio model serves both (a test holds that).
 
 The force/torque sensors ``ft_force``/``ft_torque`` sit on site ``ft`` at the sensor's tool-side
 face; MuJoCo reports the wrench that the sensor body exerts on the tool subtree, in the site frame.
-Site ``tip`` is the centre of the ball tip: the "tool tip" everywhere in Comply.
+Site ``tip`` is the centre of the ball tip (pen) or of the peg's flat end (peg): the "tool tip"
+everywhere in Comply.
 
 All angles here are radians (``spec.compiler.degree = False``). The arm is torque-controlled:
 one ``motor`` actuator per joint, ``ctrlrange`` = the torque limit [N·m].
@@ -49,6 +53,13 @@ TIP_RADIUS = 0.004  # [m]
 TOOL_MASS = 0.1  # [kg]
 #: Tip centre below the sensor's tool-side face, along the flange z axis [m].
 TIP_OFFSET = TOOL_MOUNT_LENGTH + TOOL_SHAFT_LENGTH
+#: The peg (``tool="peg"``): a cylinder from the mount to the tip, its flat end at the tip [m].
+PEG_RADIUS = 0.005
+#: The peg's lower part, the one that enters the hole, is its own geom (``tool_tip``, which
+#: touches the fixtures through explicit pairs, scenes/world.py); above it ``tool_shaft``.
+PEG_TIP_LENGTH = 0.045
+#: The tools :func:`add_robot` can mount.
+TOOLS = ("pen", "peg")
 
 #: Collision classes: tool geoms (2) touch fixtures and floor (1); the arm touches nothing.
 TOOL_CONTYPE, TOOL_CONAFFINITY = 2, 1
@@ -94,8 +105,12 @@ def _link_visuals(body, index: int, length: float) -> None:
                       quat=[np.sqrt(0.5), np.sqrt(0.5), 0, 0], rgba=KUKA_GREY, **common)
 
 
-def add_robot(parent_body, base_pos=(0.0, 0.0, 0.0)) -> None:
-    """Append the LWR4+ with sensor and tool under ``parent_body`` (an MjSpec body)."""
+def add_robot(parent_body, base_pos=(0.0, 0.0, 0.0), tool: str = "pen") -> None:
+    """Append the LWR4+ with sensor and ``tool`` (:data:`TOOLS`) under ``parent_body`` (an
+    MjSpec body)."""
+    if tool not in TOOLS:
+        raise ValueError(f"tool: expected one of {', '.join(TOOLS)}, got {tool!r}")
+    kind = tool
     parent = parent_body.add_body(name="base", pos=list(base_pos))
     parent.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.09, 0.05, 0], pos=[0, 0, 0.05],
                     rgba=KUKA_GREY, contype=0, conaffinity=0, group=1)
@@ -124,7 +139,7 @@ def add_robot(parent_body, base_pos=(0.0, 0.0, 0.0)) -> None:
                     size=[SENSOR_RADIUS, SENSOR_LENGTH / 2, 0], rgba=(0.2, 0.2, 0.22, 1),
                     contype=0, conaffinity=0, group=1)
 
-    tool = sensor.add_body(name="tool", pos=[0, 0, SENSOR_LENGTH])
+    tool = sensor.add_body(name="tool", pos=[0, 0, SENSOR_LENGTH])  # the body, from here on
     tool.explicitinertial = True
     tool.mass = TOOL_MASS
     tool.ipos = [0, 0, 0.5 * TIP_OFFSET]
@@ -134,6 +149,9 @@ def add_robot(parent_body, base_pos=(0.0, 0.0, 0.0)) -> None:
     tool.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, pos=[0, 0, TOOL_MOUNT_LENGTH / 2],
                   size=[0.012, TOOL_MOUNT_LENGTH / 2, 0], rgba=KUKA_GREY,
                   contype=0, conaffinity=0, group=1)
+    if kind == "peg":
+        _add_peg(tool)
+        return
     tool.add_geom(name="tool_shaft", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
                   size=[TOOL_SHAFT_RADIUS, 0, 0],
                   fromto=[0, 0, TOOL_MOUNT_LENGTH + TOOL_SHAFT_RADIUS,
@@ -143,6 +161,22 @@ def add_robot(parent_body, base_pos=(0.0, 0.0, 0.0)) -> None:
     tool.add_geom(name="tool_tip", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[TIP_RADIUS, 0, 0],
                   pos=[0, 0, TIP_OFFSET], rgba=(0.9, 0.9, 0.9, 1), contype=TOOL_CONTYPE,
                   conaffinity=TOOL_CONAFFINITY, group=1)
+
+
+def _add_peg(tool) -> None:
+    """The peg's collision geoms on the ``tool`` body: two coaxial cylinders of
+    :data:`PEG_RADIUS` from the mount to the tip, the lower :data:`PEG_TIP_LENGTH` of it
+    ``tool_tip`` (its flat end at site ``tip``), the rest ``tool_shaft``."""
+    common = dict(contype=TOOL_CONTYPE, conaffinity=TOOL_CONAFFINITY, group=1)
+    split = TIP_OFFSET - PEG_TIP_LENGTH
+    tool.add_geom(name="tool_shaft", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                  size=[PEG_RADIUS, 0.5 * (split - TOOL_MOUNT_LENGTH), 0],
+                  pos=[0, 0, 0.5 * (split + TOOL_MOUNT_LENGTH)], rgba=(0.55, 0.57, 0.62, 1),
+                  **common)
+    tool.add_geom(name="tool_tip", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                  size=[PEG_RADIUS, 0.5 * PEG_TIP_LENGTH, 0],
+                  pos=[0, 0, TIP_OFFSET - 0.5 * PEG_TIP_LENGTH], rgba=(0.72, 0.74, 0.78, 1),
+                  **common)
 
 
 def add_actuators_and_sensors(spec: mujoco.MjSpec) -> None:
@@ -159,14 +193,14 @@ def add_actuators_and_sensors(spec: mujoco.MjSpec) -> None:
                     objtype=mujoco.mjtObj.mjOBJ_SITE, objname="ft")
 
 
-def robot_spec(timestep: float = 0.001) -> mujoco.MjSpec:
+def robot_spec(timestep: float = 0.001, tool: str = "pen") -> mujoco.MjSpec:
     """A spec holding only the robot (for pinocchio, and the base of every world)."""
     spec = mujoco.MjSpec()
     spec.modelname = "lwr4plus"
     spec.compiler.degree = False
     spec.option.timestep = timestep
     spec.option.gravity = [0, 0, -9.81]
-    add_robot(spec.worldbody)
+    add_robot(spec.worldbody, tool=tool)
     add_actuators_and_sensors(spec)
     return spec
 

@@ -12,6 +12,17 @@ the force the sensor body exerts on the tool, in the site frame. The tool's equa
 ``f_sensor + f_env_on_tool + m g = m a``; with ``a ≈ 0`` the force the tool exerts on the
 environment is ``f = -f_env_on_tool = R_site f_sensor + m_tool g`` (tared: the tool weight is
 removed). Pushing down into a funnel gives ``f_z < 0``.
+
+Torques: the ``torque`` channel is MuJoCo's torque sensor as it reads, in world axes: the torque
+the sensor exerts on the tool about the sensor site ``ft`` (not tared). The learner's torque is
+``torque_tip``, the torque the tool exerts on the environment about the **tool tip**, tared like
+f (the same statics, moments taken about the tip)::
+
+    τ_tip = τ_sensor + (p_ft - p_tip) × F_sensor + (c_tool - p_tip) × m_tool g
+
+with F_sensor = R_site f_sensor (world) and c_tool the tool's centre of mass. About the tip
+because the impedance controller's rotational stiffness acts about the tip: a push through the
+tip reads no torque, a contact on the peg's rim reads its lever (docs/formats.md).
 """
 
 from __future__ import annotations
@@ -42,11 +53,12 @@ MAX_TIP_SPEED = 5.0  # [m/s] above this the simulation is called unstable
 #: 1 kHz physics steps); this keeps simulation + control within 2x of raw stepping.
 CONTROL_EVERY = 2
 #: The channels of a recording beside t, x, f and contact (:meth:`Simulator.start_recording`).
-CHANNELS = ("spring_force", "anchor", "q", "quat_tool", "torque")
+CHANNELS = ("spring_force", "anchor", "q", "quat_tool", "torque", "torque_tip", "anchor_quat")
 #: Everything a recording holds, each sampled at 100 Hz.
 RECORDED = ("t", "x", "f", "contact") + CHANNELS
 _RECORDED_TAIL = {"t": (), "x": (3,), "f": (3,), "spring_force": (3,), "anchor": (3,),
-                  "q": (N_JOINTS,), "quat_tool": (4,), "torque": (3,)}
+                  "q": (N_JOINTS,), "quat_tool": (4,), "torque": (3,), "torque_tip": (3,),
+                  "anchor_quat": (4,)}
 
 
 class SimulationUnstable(ComplyError):
@@ -82,6 +94,8 @@ class SimState:
     anchor: np.ndarray  # (3,) [m] the spring anchor or the impedance target x*
     in_contact: bool
     q: np.ndarray  # (7,) [rad]
+    torque_tip: np.ndarray  # (3,) [N·m] tool on environment about the tip, tared, world axes
+    anchor_quat_wxyz: np.ndarray  # (4,) the controller's orientation anchor (or the tool's)
 
 
 class Simulator:
@@ -229,6 +243,18 @@ class Simulator:
         torque = R @ d.sensordata[ids.torque_adr:ids.torque_adr + 3]
         return f, torque
 
+    def tip_torque(self, f=None, torque=None) -> np.ndarray:
+        """The torque (3,) [N·m] the tool exerts on the environment about the tool tip, tared,
+        world axes (module docstring); ``f``, ``torque``: :meth:`sensor_wrench`'s, if at hand."""
+        if f is None or torque is None:
+            f, torque = self.sensor_wrench()
+        ids, d, m = self.world.ids, self.data, self.world.tool_mass
+        tip = d.site_xpos[ids.tip_site]
+        weight = m * GRAVITY
+        lever_ft = d.site_xpos[ids.ft_site] - tip
+        lever_com = d.subtree_com[ids.tool_body] - tip
+        return torque + np.cross(lever_ft, f - weight) + np.cross(lever_com, weight)
+
     def contacts(self) -> list[Contact]:
         """Tool-fixture contacts with their forces (world frame)."""
         ids, d, m = self.world.ids, self.data, self.model
@@ -285,9 +311,12 @@ class Simulator:
         ctrl = self.controller
         spring = getattr(ctrl, "cartesian_force", np.zeros(3))
         anchor = getattr(ctrl, "anchor", self.tip_position())
-        return SimState(self.t, self.tip_position(), mat_to_quat_wxyz(self.tip_rotation()),
+        R = self.tip_rotation()
+        R_anchor = getattr(ctrl, "orientation_anchor", R)
+        return SimState(self.t, self.tip_position(), mat_to_quat_wxyz(R),
                         self.tip_velocity(), f, torque, np.array(spring, dtype=float),
-                        np.array(anchor, dtype=float), self.in_contact(), self.q)
+                        np.array(anchor, dtype=float), self.in_contact(), self.q,
+                        self.tip_torque(f, torque), mat_to_quat_wxyz(R_anchor))
 
     # ---- recording at 100 Hz ----------------------------------------------------------------
     def start_recording(self) -> None:
@@ -323,7 +352,8 @@ class Simulator:
                            ("contact", s.in_contact or self._touched),
                            ("spring_force", s.spring_force),
                            ("anchor", s.anchor), ("q", s.q), ("quat_tool", s.tip_quat_wxyz),
-                           ("torque", s.torque)):
+                           ("torque", s.torque), ("torque_tip", s.torque_tip),
+                           ("anchor_quat", s.anchor_quat_wxyz)):
             r[key].append(value)
 
     def stop_recording(self, name: str = "", meta: dict | None = None) -> Demonstration:

@@ -72,7 +72,22 @@ class TaskSpace:
 
 def rotation_error_map(R_desired) -> np.ndarray:
     """(3, 9) matrix A with ``A @ R.T.reshape(9) == small_rotation_error(R_desired, R)`` (the
-    error is linear in R): one product per step instead of a 3×3 product and an index."""
+    error is linear in R): one product per step instead of a 3×3 product and an index.
+
+    Closed form (a few µs, so an orientation anchor can move at 100 Hz): with ``r = vec(Rᵀ)``,
+    ``r[3k + j] = R[j, k]`` and ``E = R_d Rᵀ``, ``E[i, j] = Σ_k R_d[i, k] r[3k + j]``;
+    :func:`rotation_error_map_reference` builds it column by column from the error itself."""
+    Rd = np.asarray(R_desired, dtype=float)
+    A = np.zeros((3, 3, 3))  # [component, k, j]
+    A[0, :, 1], A[0, :, 2] = Rd[2], -Rd[1]  # e_x = (E21 - E12) / 2
+    A[1, :, 2], A[1, :, 0] = Rd[0], -Rd[2]  # e_y = (E02 - E20) / 2
+    A[2, :, 0], A[2, :, 1] = Rd[1], -Rd[0]  # e_z = (E10 - E01) / 2
+    return 0.5 * A.reshape(3, 9)
+
+
+def rotation_error_map_reference(R_desired) -> np.ndarray:
+    """:func:`rotation_error_map` built from :func:`small_rotation_error`, one column per basis
+    matrix (the plain version the test compares the closed form with)."""
     A = np.empty((3, 9))
     for k in range(9):
         basis = np.zeros(9)

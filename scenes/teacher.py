@@ -21,22 +21,34 @@ A demonstration, every 10 ms (100 Hz):
 
 The hand feels the touch from the tared sensor once physics has run (:func:`felt_force`).
 
+**Tilted starts** (``tilt_start_deg`` = MAX > 0, ``comply teach --tilt-start-deg MAX``): the tool
+starts tilted by an angle drawn uniformly in [0, MAX] about a horizontal axis of random azimuth,
+and the hand holds it loosely in rotation (:data:`scenes.teaching.SOFT_HOLD`, 2 N·m/rad): before
+the touch its grip keeps the start's orientation, from the touch on the grip follows the tool's
+orientation (50 ms), so the fixture's chamfer can turn the tool, as a person lets a peg settle
+in a hole. The scene's rotational tasks (``peg-in-hole``) are always held loosely; the pen is
+held upright at 40 N·m/rad unless tilted. Without a tilt nothing is drawn: demonstrations are the
+same as before.
+
 The recording (100 Hz) holds t, x, f (tared sensor, world), contact flags and the channels
 ``spring_force``, ``anchor``, ``q``, ``quat_tool``, ``torque``.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from learner.demonstration import Demonstration
 
+from .frames import R_TOOL_DOWN, mat_to_quat_wxyz, quat_wxyz_to_mat
 from .human_teacher import human_demonstration
 from .replay import place_at_start
 from .sim import Simulator
 from .teacher_hand import (FOLLOW_TAU, TOUCH_FORCE, TeacherError, _tilt,  # noqa: F401
-                           felt_force, sample_start)
-from .teaching import SpringController, SpringParams
+                           felt_force, follow_orientation, sample_start, tilted_start_rotation)
+from .teaching import SOFT_HOLD, SpringController, SpringParams
 from .world import World
 
 MAX_DEMO_TIME = 8.0  # [s]
@@ -50,27 +62,36 @@ TEACHERS = ("scripted", "human")
 def scripted_demonstration(world: World, rng: np.random.Generator, noise_deg: float = 6.0,
                            side: int | None = None, style: str = "direct", start=None,
                            name: str = "", spring: SpringParams = SpringParams(),
-                           azimuth: float | None = None, aim: str = "direction"
-                           ) -> Demonstration:
+                           azimuth: float | None = None, aim: str = "direction",
+                           tilt_start_deg: float = 0.0) -> Demonstration:
     """One demonstration of ``world``'s scene by the scripted teacher (module docstring).
 
     ``side`` (+1/-1) picks the side of the start region (valleys, grooves); ``azimuth`` [rad]
     places the start over one part of a round opening; ``start`` (3,) [m] overrides both.
     ``aim="direction"`` pushes along the scene's insertion direction (an operator who knows
-    the task), ``aim="goal"`` straight at the goal from wherever the tip is."""
+    the task), ``aim="goal"`` straight at the goal from wherever the tip is.
+    ``tilt_start_deg`` [deg]: start tilted by up to this, held loosely (module docstring)."""
     if aim not in ("direction", "goal"):
         raise TeacherError(f"aim: expected 'direction' or 'goal', got {aim!r}")
     if style not in ("direct", "indirect"):
         raise TeacherError(f"style: expected 'direct' or 'indirect', got {style!r}")
+    check_tilt(tilt_start_deg)
     info = world.scene
     region = info.start_region
     if start is None:
         start = sample_start(info, rng, side=side, azimuth=azimuth)
     if side is None:
         side = 1 if (np.asarray(start) - region.center) @ region.u_dir >= 0 else -1
-    ctrl = SpringController(spring)
+    R_start, tilt_deg, tilt_axis = None, 0.0, None
+    if tilt_start_deg > 0:
+        R_start, tilt_deg, tilt_axis = tilted_start_rotation(rng, tilt_start_deg)
+    loose = tilt_start_deg > 0 or info.rotational
+    if loose:
+        spring = replace(spring, k_rot=SOFT_HOLD.k_rot, c_rot=SOFT_HOLD.c_rot)
     sim = Simulator(world)
-    place_at_start(sim, start)
+    place_at_start(sim, start, R_start)
+    R0 = sim.tip_rotation()
+    ctrl = SpringController(spring, R_hold=R0 if loose else R_TOOL_DOWN)
     sim.set_controller(ctrl)
 
     d = info.expected_direction
@@ -117,6 +138,9 @@ def scripted_demonstration(world: World, rng: np.random.Generator, noise_deg: fl
         across = (anchor - x) - lead * push_dir
         anchor = anchor + step * push_dir - (dt / FOLLOW_TAU) * across
         ctrl.set_anchor(anchor)
+        if loose and touched:  # the loose grip lets the fixture turn the tool
+            ctrl.set_orientation_anchor(follow_orientation(ctrl.orientation_anchor,
+                                                           sim.tip_rotation(), dt))
         sim.step(n_tick)
         near = info.goal_distance(sim.tip_position()) < info.tolerance
         still = np.linalg.norm(sim.tip_velocity()) < 0.005
@@ -127,7 +151,18 @@ def scripted_demonstration(world: World, rng: np.random.Generator, noise_deg: fl
             "noise_deg": float(noise_deg), "speed": float(speed), "push_force": float(f_push),
             "start": np.asarray(start, dtype=float).tolist(), "teacher": "scripted", "aim": aim,
             "reached_goal": bool(held >= HOLD_TIME)}
+    if loose:
+        meta.update(hold="loose", start_tilt_deg=tilt_deg,
+                    start_tilt_axis=None if tilt_axis is None else tilt_axis.tolist(),
+                    start_quat_tool=mat_to_quat_wxyz(R0).tolist(),
+                    spring_k_rot=spring.k_rot, spring_c_rot=spring.c_rot)
     return sim.stop_recording(name=name, meta=meta)
+
+
+def check_tilt(tilt_start_deg: float) -> None:
+    """A one-line :class:`TeacherError` unless ``tilt_start_deg`` is a number in [0, 45]."""
+    if not (np.isfinite(tilt_start_deg) and 0.0 <= tilt_start_deg <= 45.0):
+        raise TeacherError(f"tilt-start-deg: expected 0..45 degrees, got {tilt_start_deg}")
 
 
 def rerun_anchor_path(world: World, demo: Demonstration, name: str = "",
@@ -135,16 +170,26 @@ def rerun_anchor_path(world: World, demo: Demonstration, name: str = "",
     """Re-run ``demo``'s recorded hand (its ``anchor`` channel, 100 Hz) from its first joint
     angles (``q`` channel) in ``world``, which may differ (other friction, other tilt). In the
     same world with the same spring it reproduces the recording exactly (MuJoCo is
-    deterministic). Returns the new recording."""
+    deterministic). A demonstration held loosely in rotation (meta ``hold``: ``"loose"``, a
+    tilted start) re-runs its grip too (its ``anchor_quat`` channel, with its spring's recorded
+    rotational stiffness). Returns the new recording."""
     anchor = np.asarray(demo.channels["anchor"], dtype=float)
     q0 = np.asarray(demo.channels["q"][0], dtype=float)
-    ctrl = SpringController(spring)
+    grip = None
+    if demo.meta.get("hold") == "loose" and "anchor_quat" in demo.channels:
+        grip = np.asarray(demo.channels["anchor_quat"], dtype=float)
+        spring = replace(spring, k_rot=float(demo.meta.get("spring_k_rot", SOFT_HOLD.k_rot)),
+                         c_rot=float(demo.meta.get("spring_c_rot", SOFT_HOLD.c_rot)))
+    ctrl = SpringController(spring, R_hold=R_TOOL_DOWN if grip is None
+                            else quat_wxyz_to_mat(grip[0]))
     sim = Simulator(world, q=q0)
     sim.set_controller(ctrl)
     n_tick = int(round(sim.control_period / sim.dt))
     sim.start_recording()
-    for a in anchor:
+    for i, a in enumerate(anchor):
         ctrl.set_anchor(a)
+        if grip is not None:
+            ctrl.set_orientation_anchor(quat_wxyz_to_mat(grip[i]))
         sim.step(n_tick)
     meta = dict(demo.meta, rerun_of=demo.name, scene=world.scene.name, params=world.scene.params)
     return sim.stop_recording(name=name or f"{demo.name}-rerun", meta=meta)
@@ -161,11 +206,20 @@ def demonstration_function(teacher: str = "scripted"):
 
 
 def scripted_batch(world: World, n: int, seed: int = 0, style: str = "direct",
-                   noise_deg: float = 6.0, teacher: str = "scripted") -> list[Demonstration]:
+                   noise_deg: float = 6.0, teacher: str = "scripted",
+                   tilt_start_deg: float = 0.0) -> list[Demonstration]:
     """``n`` demonstrations with sides alternating +1, -1, ... (a batch of 4 holds 2 of each),
     by the scripted teacher or, ``teacher="human"``, the human-like one
-    (:mod:`scenes.human_teacher`; ``noise_deg`` is then the RMS of its aim error)."""
+    (:mod:`scenes.human_teacher`; ``noise_deg`` is then the RMS of its aim error).
+    ``tilt_start_deg`` > 0: tilted starts (the scripted teacher only)."""
     make = demonstration_function(teacher)
+    check_tilt(tilt_start_deg)
+    extra = {}
+    if tilt_start_deg > 0:
+        if teacher != "scripted":
+            raise TeacherError("tilt-start-deg: only the scripted teacher starts tilted "
+                               "(drop --teacher human or the tilt)")
+        extra["tilt_start_deg"] = float(tilt_start_deg)
     rng = np.random.default_rng(seed)
     round_opening = world.scene.start_region.shape == "disk"
     demos = []
@@ -175,13 +229,14 @@ def scripted_batch(world: World, n: int, seed: int = 0, style: str = "direct",
         azimuth = (i * np.pi / 2 + rng.uniform(-0.4, 0.4)) if round_opening else None
         demos.append(make(
             world, rng, noise_deg, side=None if round_opening else side, style=style,
-            azimuth=azimuth, name=f"{world.scene.name}-{style}-{i:02d}"))
+            azimuth=azimuth, name=f"{world.scene.name}-{style}-{i:02d}", **extra))
     return demos
 
 
 def teach_session(scene: str, n: int, out, seed: int = 0, style: str = "direct",
                   noise_deg: float = 6.0, friction: float | None = None,
-                  tilt_deg: float | None = None, teacher: str = "scripted"):
+                  tilt_deg: float | None = None, teacher: str = "scripted",
+                  tilt_start_deg: float = 0.0):
     """Make ``n`` demonstrations of ``scene`` by ``teacher`` (:data:`TEACHERS`) and write them as
     a session folder (:func:`learner.session.save_session`); returns the folder's path."""
     from learner.session import save_session
@@ -191,14 +246,20 @@ def teach_session(scene: str, n: int, out, seed: int = 0, style: str = "direct",
     if n < 1:
         raise TeacherError(f"n: expected at least one demonstration, got {n}")
     demonstration_function(teacher)  # a bad name fails before any physics runs
+    check_tilt(tilt_start_deg)
+    if tilt_start_deg > 0 and teacher != "scripted":
+        raise TeacherError("tilt-start-deg: only the scripted teacher starts tilted "
+                           "(drop --teacher human or the tilt)")
     world = build_world(scene, friction, tilt_deg)
     demos = scripted_batch(world, n, seed=seed, style=style, noise_deg=noise_deg,
-                           teacher=teacher)
+                           teacher=teacher, tilt_start_deg=tilt_start_deg)
     info = world.scene
     meta = {"teacher": teacher, "seed": int(seed), "style": style,
             "noise_deg": float(noise_deg), "n": int(n),
             "reached_goal": int(sum(bool(d.meta["reached_goal"]) for d in demos)),
             "ground_truth": info.to_dict()}
+    if tilt_start_deg > 0:
+        meta["tilt_start_deg"] = float(tilt_start_deg)
     if teacher == "human":
         meta["failed"] = int(sum(bool(d.meta["failed"]) for d in demos))
     return save_session(out, {"name": info.name, "params": info.params}, demos, meta=meta)

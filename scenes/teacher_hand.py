@@ -12,10 +12,13 @@ import numpy as np
 
 from learner.errors import ComplyError
 
+from .frames import R_TOOL_DOWN, rotation_about
 from .sim import Simulator
 
 FOLLOW_TAU = 0.03  # [s] the hand follows the tool across the push direction
 TOUCH_FORCE = 1.0  # [N] the operator feels the contact
+#: [s] a hand holding the tool loosely lets it turn: its grip follows the tool's orientation
+FOLLOW_TAU_ROT = 0.05
 
 
 class TeacherError(ComplyError):
@@ -31,6 +34,32 @@ def _tilt(u: np.ndarray, angle_rad: float, azimuth: float) -> np.ndarray:
     b = np.cross(u, a)
     w = np.cos(azimuth) * a + np.sin(azimuth) * b
     return np.cos(angle_rad) * u + np.sin(angle_rad) * w
+
+
+def tilted_start_rotation(rng: np.random.Generator, max_tilt_deg: float
+                          ) -> tuple[np.ndarray, float, np.ndarray]:
+    """A start orientation (3, 3) tilted from pointing down by an angle drawn uniformly in
+    [0, ``max_tilt_deg``] [deg] about a horizontal axis of uniform azimuth; returns it, the angle
+    [deg] and the axis (3,)."""
+    angle = float(rng.uniform(0.0, max_tilt_deg))
+    phi = rng.uniform(0.0, 2 * np.pi)
+    axis = np.array([np.cos(phi), np.sin(phi), 0.0])
+    return rotation_about(axis, np.deg2rad(angle)) @ R_TOOL_DOWN, angle, axis
+
+
+def follow_orientation(R_anchor: np.ndarray, R_tool: np.ndarray, dt: float,
+                       tau: float = FOLLOW_TAU_ROT) -> np.ndarray:
+    """The grip's orientation (3, 3) after ``dt`` [s] of following the tool's pivot with time
+    constant ``tau`` [s]: the grip's tool axis (its z column) turns toward the tool's by the
+    fraction ``dt / tau`` of the angle between them, about their common perpendicular (a swing,
+    no twist: the grip keeps the twist it holds)."""
+    a, b = R_anchor[:, 2], R_tool[:, 2]
+    n = np.cross(a, b)
+    s, c = float(np.linalg.norm(n)), float(a @ b)
+    if s < 1e-12:
+        return R_anchor
+    angle = np.arctan2(s, c)
+    return rotation_about(n / s, angle * min(1.0, dt / tau)) @ R_anchor
 
 
 def felt_force(sim: Simulator) -> float:

@@ -5,10 +5,19 @@ reads only what the tool exerts on the world. Force on the arm, world frame [N]:
 
     F = k (anchor - x) - c ẋ,   capped at |F| <= f_max (the whole vector is rescaled: a hand)
 
-The hand also holds the pen upright (a rotational spring, k_rot [N·m/rad], c_rot [N·m·s/rad]) and
-the elbow drifts nowhere (a weak joint spring toward the home posture in the Jacobian's null
-space). Joint torques: ``τ = g(q) + Jᵀ [F; M] + N (k_q (q_home - q) - c_q q̇)``, g from pinocchio
-(the posture term is refreshed at 100 Hz, see :class:`scenes.task_space.TaskSpace`).
+The hand also holds the tool's orientation: a rotational spring about the tool tip toward the
+**orientation anchor** ``R_anchor`` (3, 3) (the pen held upright, :data:`R_TOOL_DOWN`, unless set)::
+
+    M = k_rot e_rot(R_anchor, R) - c_rot ω        [N·m], e_rot the small-angle rotation vector
+
+``set_orientation_anchor(R)`` moves it (the studio's rotation rings, a teacher's wrist); a soft
+hand (:data:`SOFT_HOLD`, a few N·m/rad) lets the fixture turn the tool, as a hand holding a peg
+loosely does. ``k_twist``/``c_twist`` (when set) hold the twist about the tool's own axis apart:
+``K_rot = k_rot I + (k_twist - k_rot) a aᵀ`` with ``a`` the tool axis (refreshed at 100 Hz), a
+grip that lets the peg pivot but not spin in the fingers. The elbow drifts nowhere (a weak joint spring toward the home posture in the
+Jacobian's null space). Joint torques: ``τ = g(q) + Jᵀ [F; M] + N (k_q (q_home - q) - c_q q̇)``,
+g from pinocchio (the posture term is refreshed at 100 Hz, see
+:class:`scenes.task_space.TaskSpace`).
 """
 
 from __future__ import annotations
@@ -32,14 +41,26 @@ class SpringParams:
     c_rot: float = 2.0  # [N·m·s/rad]
     k_null: float = 5.0  # [N·m/rad] posture spring in the null space
     c_null: float = 1.0  # [N·m·s/rad]
+    k_twist: float | None = None  # [N·m/rad] about the tool's axis (None: k_rot)
+    c_twist: float | None = None  # [N·m·s/rad] (None: c_rot)
+
+
+#: A hand holding the tool loosely in rotation (the scripted teacher's on a tilted start): the
+#: spring's 300 N/m and its cap as the firm hand's, the pivot about the axes across the tool 20
+#: times softer (a 10° lag is 0.35 N·m) and barely damped, the twist about the tool's own axis
+#: held as firmly as the pen is. Without the firm twist the arm's own dynamics (its wrist turns
+#: nine times more easily about the tool axis than across it) twisted the peg by 3-10° while the
+#: chamfer righted it (measured on 8 tilted demonstrations, docs/six_d.md).
+SOFT_HOLD = SpringParams(k_rot=2.0, c_rot=0.05, k_twist=40.0, c_twist=2.0)
 
 
 class SpringController:
-    """The teaching controller: set :attr:`anchor` (3,) [m] from a hand, a gizmo or a script."""
+    """The teaching controller: set :attr:`anchor` (3,) [m] and :attr:`orientation_anchor`
+    (3, 3) from a hand, a gizmo or a script. ``R_hold`` is the first orientation anchor."""
 
     def __init__(self, params: SpringParams = SpringParams(), R_hold=R_TOOL_DOWN):
         self.params = params
-        self.R_hold = np.asarray(R_hold, dtype=float)
+        self.R_hold = np.array(R_hold, dtype=float)
         self.anchor = np.zeros(3)
         self.q_posture = HOME_Q.copy()
         # [F; M] = KD [anchor - x; rot_err; J q̇] on a preallocated 12-vector (as the impedance
@@ -49,6 +70,7 @@ class SpringController:
         self._KD[3:6, 3:6] = params.k_rot * np.eye(3)
         self._KD[:, 6:] = -np.diag([params.c] * 3 + [params.c_rot] * 3)
         self._rot_map = rotation_error_map(self.R_hold)
+        self._anisotropic = params.k_twist is not None or params.c_twist is not None
         self._z = np.zeros(12)
         self._e_pos, self._e_rot, self._twist = self._z[:3], self._z[3:6], self._z[6:]
         self._W = np.zeros(6)
@@ -60,8 +82,37 @@ class SpringController:
         """(3,) [N] the (capped) spring force of the last step (a copy)."""
         return self._F.copy()
 
+    @property
+    def cartesian_torque(self) -> np.ndarray:
+        """(3,) [N·m] the spring's torque M about the tool tip of the last step, world axes (a
+        copy; what the studio draws)."""
+        return self._W[3:].copy()
+
+    @property
+    def orientation_anchor(self) -> np.ndarray:
+        """(3, 3) the orientation the rotational spring pulls the tool toward (a copy)."""
+        return self.R_hold.copy()
+
     def set_anchor(self, anchor) -> None:
         self.anchor = np.asarray(anchor, dtype=float).copy()
+
+    def set_orientation_anchor(self, R_world_tool) -> None:
+        """Pull the tool's orientation toward ``R_world_tool`` (3, 3), a rotation matrix."""
+        R = np.array(R_world_tool, dtype=float).reshape(3, 3)
+        if not np.isfinite(R).all() or not np.allclose(R.T @ R, np.eye(3), atol=1e-6) \
+                or np.linalg.det(R) <= 0:
+            raise ValueError("orientation anchor: expected a rotation matrix (3, 3)")
+        self.R_hold = R
+        self._rot_map = rotation_error_map(R)
+
+    def _refresh_twist_axis(self, axis) -> None:
+        """The rotational block of K and D with the twist about ``axis`` (3,) held apart."""
+        p = self.params
+        aa = np.outer(axis, axis)
+        k_tw = p.k_rot if p.k_twist is None else p.k_twist
+        c_tw = p.c_rot if p.c_twist is None else p.c_twist
+        self._KD[3:6, 3:6] = p.k_rot * np.eye(3) + (k_tw - p.k_rot) * aa
+        self._KD[3:6, 9:12] = -(p.c_rot * np.eye(3) + (c_tw - p.c_rot) * aa)
 
     def reset(self, sim) -> None:
         data = sim.data
@@ -75,6 +126,8 @@ class SpringController:
         assert np.shares_memory(self._R_vec, ts.R)
         self.anchor = sim.tip_position()
         self.q_posture = sim.q
+        if self._anisotropic:
+            self._refresh_twist_axis(ts.R[:, 2])
         self._W[:] = 0.0
 
     def compute(self, sim) -> None:
@@ -82,8 +135,10 @@ class SpringController:
         q, qd = self._q, self._qd
         ts = self.task
         ts.update(q, qd)  # J, and J q̇ into self._twist
-        if sim.control_tick:  # 100 Hz: the posture torque
+        if sim.control_tick:  # 100 Hz: the posture torque (and the twist axis)
             ts.refresh_posture(q, qd, self.q_posture, p.k_null, p.c_null)
+            if self._anisotropic:
+                self._refresh_twist_axis(ts.R[:, 2])
         np.subtract(self.anchor, ts.x, out=self._e_pos)
         np.dot(self._rot_map, self._R_vec, out=self._e_rot)
         W, F = self._W, self._F

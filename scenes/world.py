@@ -132,7 +132,7 @@ def world_spec(info: SceneInfo, timestep: float = TIMESTEP,
     spec.option.noslip_iterations = contact.noslip_iterations
     add_floor_and_light(spec, info.friction)
     add_fixture(spec, info)
-    add_robot(spec.worldbody)
+    add_robot(spec.worldbody, tool=info.tool)
     add_actuators_and_sensors(spec)
     for geom in ("tool_shaft", TIP_GEOM):
         g = spec.geom(geom)

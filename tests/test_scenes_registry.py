@@ -9,7 +9,8 @@ import pytest
 from scenes.fixtures import add_fixture, add_floor_and_light
 from scenes.kinematics import Kinematics
 from scenes.registry import SCENES, SceneError, scene_info
-from scenes.robot import FIXTURE_CONTYPE, TIP_RADIUS, TOOL_CONAFFINITY, TOOL_CONTYPE
+from scenes.robot import (FIXTURE_CONTYPE, PEG_RADIUS, TIP_RADIUS, TOOL_CONAFFINITY,
+                          TOOL_CONTYPE)
 from scenes.world import build_world
 
 FIXTURE_GROUP = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)  # fixtures are geom group 0
@@ -55,6 +56,9 @@ def test_ray_along_expected_direction_hits_the_bottom_below_the_goal(name):
     hit = origin + dist * d
     # the ball rests one radius (point goals) or up to r/cos(wall) (V goals) above the surface
     gap = np.linalg.norm(info.goal - hit)
+    if info.kind == "peg_hole":  # the goal is the peg's flat end on the floor
+        assert gap < 1e-4
+        return
     if info.kind == "hole":  # the ball seats on the edge of a hole narrower than itself
         g = info.geometry
         assert gap == pytest.approx(g["hole_depth"] + np.sqrt(TIP_RADIUS**2 - g["hole_radius"]**2),
@@ -77,19 +81,30 @@ def test_funnel_rim_lies_at_the_published_radius(name):
         assert abs(dist - info.opening_radius) < 0.004  # 24-sided polygon + 2 mm below the rim
 
 
+PEG_DROP_HALF_LENGTH = 0.02  # [m] the dropped peg: 40 mm of the tool's peg
+
+
 def _drop_model(info, start):
-    """The fixture alone plus a free ball of the tool tip's radius at ``start``."""
+    """The fixture alone plus a free ball of the tool tip's radius at ``start`` or, for a scene
+    whose tool is the peg, a free upright peg whose flat end's centre is at ``start``."""
     spec = mujoco.MjSpec()
     spec.compiler.degree = False
     spec.option.timestep = 0.001
     add_floor_and_light(spec)
     add_fixture(spec, info)
+    common = dict(friction=[info.friction, 0.005, 0.0001], contype=TOOL_CONTYPE,
+                  conaffinity=TOOL_CONAFFINITY, mass=0.05)
+    if info.tool == "peg":
+        body = spec.worldbody.add_body(name="ball", pos=list(start))
+        body.add_freejoint().damping = [0.1, 0.0, 0.0]
+        body.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                      size=[PEG_RADIUS, PEG_DROP_HALF_LENGTH, 0],
+                      pos=[0, 0, PEG_DROP_HALF_LENGTH], **common)
+        return spec.compile()
     ball = spec.worldbody.add_body(name="ball", pos=list(start))
     # damped like a tip held by a damped arm (a free ball would roll to and fro in a V forever)
     ball.add_freejoint().damping = [0.1, 0.0, 0.0]
-    ball.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[TIP_RADIUS, 0, 0], mass=0.05,
-                  friction=[info.friction, 0.005, 0.0001], contype=TOOL_CONTYPE,
-                  conaffinity=TOOL_CONAFFINITY)
+    ball.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[TIP_RADIUS, 0, 0], **common)
     return spec.compile()
 
 
