@@ -9,8 +9,10 @@ Conventions (the same everywhere in Comply):
 - ``contact`` (N,) bool or None: the in-contact mask when the recording knows it; otherwise the
   learner finds the in-contact phase from the force (:mod:`learner.segmentation`).
 - ``channels``: any further per-sample arrays whose first dimension is N, for example
-  ``spring_force`` (N, 3) [N], ``anchor`` (N, 3) [m], ``q`` (N, 7) [rad]. The learner ignores them;
-  files keep them.
+  ``spring_force`` (N, 3) [N], ``anchor`` (N, 3) [m], ``q`` (N, 7) [rad]. The 3-D learner ignores
+  them; files keep them. A 6-D learn (:mod:`learner.spec6`) reads ``quat_tool`` (N, 4), the tool's
+  orientation R_world_tool as w, x, y, z, and ``torque_tip`` (N, 3) [N·m], the torque the tool
+  exerts on the environment about the tool tip, world axes, tared like f.
 - ``name``: a short label; ``meta``: JSON-serialisable facts (scene, seed, side, source file...).
 """
 
@@ -149,9 +151,20 @@ class Demonstration:
                              dict(self.meta))
 
     def rotated(self, R: np.ndarray, about: np.ndarray | None = None) -> "Demonstration":
-        """The same demonstration seen in a world rotated by ``R`` (3, 3) about point ``about``."""
+        """The same demonstration seen in a world rotated by ``R`` (3, 3) about point ``about``.
+
+        The 6-D channels turn with it (``quat_tool``: R_world_tool -> R R_world_tool;
+        ``torque_tip``, ``torque``: τ -> R τ); other channels are left out."""
+        from .rotation import rotate_quaternions
+
         R = np.asarray(R, dtype=float)
         c = np.zeros(3) if about is None else np.asarray(about, dtype=float)
         x = (self.x - c) @ R.T + c
         f = self.f @ R.T
-        return Demonstration(self.t, x, f, self.contact, {}, self.name, dict(self.meta))
+        channels = {}
+        if "quat_tool" in self.channels:
+            channels["quat_tool"] = rotate_quaternions(R, self.channels["quat_tool"])
+        for key in ("torque_tip", "torque"):
+            if key in self.channels:
+                channels[key] = np.asarray(self.channels[key], dtype=float) @ R.T
+        return Demonstration(self.t, x, f, self.contact, channels, self.name, dict(self.meta))

@@ -10,13 +10,20 @@ everything in the data that makes the spec doubtful (empty when nothing is wrong
 
 The JSON file (``comply learn --json``) holds every field of the dataclass; vectors are lists,
 matrices lists of rows, ``theta`` is ``null`` when it is infinite (λ_c,2 = 0) or undefined.
+
+**6-D** (``learn(..., dof=6)``, beyond the paper): the spec also carries a rotational half
+(:class:`learner.spec6.RotationalSpec`, the same reasoning applied to the tool's rotation and the
+torque about its tip) in ``rotational``; its JSON gains ``"dof": 6`` and the rotational keys
+(``rotational_stiffness``, ``n_rotational_compliant_axes``, ...). A 3-D spec (``rotational``
+None, ``dof`` 3) writes exactly the JSON it always did, with no ``dof`` key; a file without one
+reads as 3-D.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -34,12 +41,19 @@ from .plausibility import check_demonstrations
 from .motion import GOOD, NO_SLIDING, DemoReport, MotionConfig, judge_motion
 from .segmentation import SegmentationConfig
 from .single import DemoFeatures, demo_features
+from .spec6 import (DEFAULT_K_ROT, DEFAULT_ROTATIONAL_THETA_THRESHOLD, DEFAULT_TORQUE_THRESHOLD,
+                    MAX_K_ROT_N_M_PER_RAD, RotationalSpec, check_rotation_channels,
+                    learn_rotational)
 from .stiffness import DEFAULT_K, right_handed, stiffness_matrix
-from .validation import MAX_K_N_PER_M, MAX_SPEED_M_S, spec_kwargs, validate_spec
+from .validation import (MAX_K_N_PER_M, MAX_SPEED_M_S, dof_of, rotational_kwargs, spec_kwargs,
+                         validate_rotational, validate_spec)
 
 SPEC_FORMAT = "comply-spec"
 SPEC_FORMAT_VERSION = 1
 DEFAULT_THETA_THRESHOLD = 8.4  # the paper's Fig. 5
+#: ``learn(dof=...)``: 3, the paper's translation (the default), or 6, with rotation.
+DOFS = (3, 6)
+DEFAULT_DOF = 3
 
 
 @dataclass(frozen=True)
@@ -77,23 +91,42 @@ class LearnedSpec:
     segmentation: dict = field(default_factory=dict)
     comply_version: str = __version__
     warnings: tuple[str, ...] = ()
+    rotational: RotationalSpec | None = None  # the rotational half of a 6-D spec
 
     @property
     def n_demonstrations(self) -> int:
         return len(self.demonstrations)
 
+    @property
+    def dof(self) -> int:
+        """6 when the spec has a rotational half, else 3."""
+        return 3 if self.rotational is None else 6
+
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"format": SPEC_FORMAT, "format_version": SPEC_FORMAT_VERSION}
-        for key, value in asdict(self).items():
+        if self.rotational is not None:
+            out["dof"] = 6
+        plain = asdict(replace(self, rotational=None))
+        del plain["rotational"]
+        for key, value in plain.items():
             if isinstance(value, np.ndarray):
                 value = value.tolist()
             elif isinstance(value, tuple):
                 value = list(value)
             out[key] = value
+        if self.rotational is not None:
+            out.update(self.rotational.to_dict())
         out["theta"] = self.theta if math.isfinite(self.theta) else None
         out["n_demonstrations"] = self.n_demonstrations
         out["units"] = {"speed": "m/s", "stiffness": "N/m", "k": "N/m", "v_f": "m/s",
                         "v_c": "m/s", "eigenvalues": "(m/s)^2"}
+        if self.rotational is not None:
+            out["units"].update({"rotational_speed": "rad/s", "rotational_stiffness": "N m/rad",
+                                 "k_rot": "N m/rad", "omega_f": "rad/s", "omega_c": "rad/s",
+                                 "eigenvalues_rotational": "(rad/s)^2",
+                                 "torque_threshold": "N m", "turn_deg": "deg"})
+            out["frame"] = "world; torques about the tool tip"
+            return out
         out["frame"] = "world"
         return out
 
@@ -128,12 +161,17 @@ class LearnedSpec:
         for key in ("eigenvalues_compliant", "eigenvalues_direction", "mean_vf", "mean_vc"):
             kwargs.setdefault(key, np.zeros(3))
         kwargs.setdefault("demonstrations", ())
+        if dof_of(data, source) == 6:
+            kwargs["rotational"] = RotationalSpec(**rotational_kwargs(data, source))
         return cls(**kwargs).validate(source)
 
     def validate(self, source: str = "spec") -> "LearnedSpec":
         """Refuse out-of-range values (:func:`learner.validation.validate_spec`: speed, k, K
-        symmetric PSD and not zero along d, integer axis count...); returns the spec."""
+        symmetric PSD and not zero along d, integer axis count...; and
+        :func:`~learner.validation.validate_rotational` for a 6-D spec); returns the spec."""
         validate_spec(self, source)
+        if self.rotational is not None:
+            validate_rotational(self.rotational, source)
         return self
 
 
@@ -158,8 +196,14 @@ def learn(demos: Sequence[Demonstration], estimator: str = DEFAULT_ESTIMATOR,
           segmentation: SegmentationConfig | None = None,
           min_compliance_ratio: float = DEFAULT_MIN_COMPLIANCE_RATIO,
           allow_implausible: bool = False, motion: MotionConfig | None = None,
-          skip_unusable: bool = False) -> LearnedSpec:
+          skip_unusable: bool = False, dof: int = DEFAULT_DOF, k_rot: float = DEFAULT_K_ROT,
+          rotational_theta_threshold: float = DEFAULT_ROTATIONAL_THETA_THRESHOLD,
+          torque_threshold: float = DEFAULT_TORQUE_THRESHOLD) -> LearnedSpec:
     """Learn a :class:`LearnedSpec` from demonstrations (Eq. 1-7, 9-12).
+
+    ``dof=6`` learns the rotational half too (:mod:`learner.spec6`: ``k_rot`` [N·m/rad],
+    ``rotational_theta_threshold``, ``torque_threshold`` [N·m]); every demonstration then needs
+    the channels ``quat_tool`` and ``torque_tip`` (else a :class:`LearningError` naming it).
 
     ``force_threshold`` [N] is a shortcut for ``SegmentationConfig(on_threshold_n=...)``;
     ``motion`` chooses the moving samples (:mod:`learner.motion`; the default rule unless given).
@@ -179,6 +223,18 @@ def learn(demos: Sequence[Demonstration], estimator: str = DEFAULT_ESTIMATOR,
         raise ComplyError(f"k: expected a stiffness in (0, {MAX_K_N_PER_M:g}] N/m, got {k}")
     if v_des is not None and not (math.isfinite(v_des) and 0 < v_des <= MAX_SPEED_M_S):
         raise ComplyError(f"v_des: expected a speed in (0, {MAX_SPEED_M_S:g}] m/s, got {v_des}")
+    if isinstance(dof, bool) or dof not in DOFS:
+        raise ComplyError(f"dof: expected 3 or 6, got {dof!r}")
+    if dof == 6:
+        if not (math.isfinite(k_rot) and 0 < k_rot <= MAX_K_ROT_N_M_PER_RAD):
+            raise ComplyError(f"k_rot: expected a stiffness in (0, {MAX_K_ROT_N_M_PER_RAD:g}] "
+                              f"N·m/rad, got {k_rot}")
+        if not (math.isfinite(rotational_theta_threshold) and rotational_theta_threshold >= 1):
+            raise ComplyError(f"rotational theta threshold: expected a number >= 1, got "
+                              f"{rotational_theta_threshold}")
+        if not (math.isfinite(torque_threshold) and torque_threshold >= 0):
+            raise ComplyError(f"torque threshold: expected a torque >= 0 N·m, got "
+                              f"{torque_threshold}")
     if segmentation is None:
         segmentation = (SegmentationConfig() if force_threshold is None
                         else SegmentationConfig(on_threshold_n=float(force_threshold)))
@@ -186,6 +242,9 @@ def learn(demos: Sequence[Demonstration], estimator: str = DEFAULT_ESTIMATOR,
     demos = list(demos)
     if not demos:
         raise LearningError("no demonstrations to learn from")
+    if dof == 6:
+        for demo in demos:  # before anything else: a 3-D recording is named at once
+            check_rotation_channels(demo)
     demos, features, reports, skipped = _usable(demos, segmentation, motion, skip_unusable)
     v_mean = np.array([ft.v_mean for ft in features])  # (N, 3)
     if not allow_implausible:  # learner.plausibility: mm for m, ms for s
@@ -219,6 +278,11 @@ def learn(demos: Sequence[Demonstration], estimator: str = DEFAULT_ESTIMATOR,
         d, speed, "demonstrations" if v_des is None else "given", v_mean,
         np.array([ft.f_hat for ft in features]), v_f, v_c, starts, ends, reports,
         [dm.label for dm in demos], min_compliance_ratio)
+    rotational = None
+    if dof == 6:
+        rotational, rotation_warnings = learn_rotational(
+            demos, features, k_rot, rotational_theta_threshold, torque_threshold)
+        warnings += rotation_warnings
     return LearnedSpec(
         direction=d, speed=speed, n_compliant_axes=n_axes, compliant_axes=R[:, :n_axes].T.copy(),
         theta=th if n > 1 else float("inf"), theta_threshold=float(theta_threshold),
@@ -234,7 +298,7 @@ def learn(demos: Sequence[Demonstration], estimator: str = DEFAULT_ESTIMATOR,
                       "min_samples": segmentation.min_samples,
                       "max_gap_s": segmentation.max_gap_s,
                       "use_file_mask": segmentation.use_file_mask, **motion.to_dict()},
-        warnings=tuple(warnings),
+        warnings=tuple(warnings), rotational=rotational,
     )
 
 

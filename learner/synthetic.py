@@ -25,6 +25,16 @@ hesitation excluded), for tests; the learner never reads it.
   the azimuth ``azimuth`` [rad]; from all around it needs two compliant axes.
 
 The expected direction is -z in both.
+
+- peg (:func:`peg_demo`, for the 6-D learner): a funnel-like slide down a 45° chamfer from
+  ``azimuth`` while the tool, tilted at the start by ``tilt_deg`` about a horizontal axis of
+  azimuth ``tilt_azimuth``, is turned upright by the fixture in step with its descent; the
+  wrist resists the turn (``resist`` [N·m·s/rad]: the torque the tool exerts is ``-resist ω``
+  plus ``torque_noise`` [N·m] of white noise). Its channels ``quat_tool`` (w, x, y, z) and
+  ``torque_tip`` are those a 6-D learn reads. Known answer: the rotational compliant axes span
+  the horizontal plane (random tilt azimuths) or are the one tilt axis (a fixed one), no
+  rotational direction. ``twist_rate`` [rad/s] adds a rotation about the vertical that the
+  teacher drives with ``twist_torque`` [N·m] along it (a rotational direction, +z).
 """
 
 from __future__ import annotations
@@ -146,3 +156,41 @@ def with_rest(demo: Demonstration, rest_s: float = 5.0) -> Demonstration:
     contact = None if demo.contact is None else np.r_[demo.contact, demo.contact[idx]]
     return Demonstration(t, np.vstack([demo.x, demo.x[idx]]), np.vstack([demo.f, demo.f[idx]]),
                          contact, name=demo.name)
+
+
+def peg_demo(rng: np.random.Generator, azimuth: float | None = None,
+             tilt_deg: float | None = None, tilt_azimuth: float | None = None,
+             noise_deg: float = 5.0, resist: float = 1.0, torque_noise: float = 0.005,
+             twist_rate: float = 0.0, twist_torque: float = 0.3, name: str = "",
+             **options) -> Demonstration:
+    """One peg demonstration with a known rotational answer (module docstring); ``options`` as
+    for :func:`valley_demo`. ``tilt_deg`` is drawn in [5, 15] unless given."""
+    from .rotation import angular_velocity, matrix_to_quat, quat_multiply, rotation_about
+
+    base = funnel_demo(rng, azimuth=azimuth, noise_deg=noise_deg, name=name or "peg",
+                       **options)
+    tilt = np.radians(rng.uniform(5.0, 15.0) if tilt_deg is None else tilt_deg)
+    phi = rng.uniform(0, 2 * np.pi) if tilt_azimuth is None else tilt_azimuth
+    axis = np.array([np.cos(phi), np.sin(phi), 0.0])
+    # the turn follows the descent: none before the touch, all of it at the bottom
+    contact = np.asarray(base.channels["contact_truth"], dtype=bool)
+    z = base.x[:, 2]
+    z0 = float(z[contact][0]) if contact.any() else float(z[0])
+    progress = np.clip((z0 - z) / max(z0 - float(z.min()), 1e-9), 0.0, 1.0)
+    progress = np.maximum.accumulate(np.where(contact, progress, 0.0))
+    down = np.array([[-1.0, 0, 0], [0, 1.0, 0], [0, 0, -1.0]])  # the tool pointing down
+    q_tool = np.array([matrix_to_quat(rotation_about(axis, tilt * (1.0 - p)) @ down)
+                       for p in progress])
+    omega = np.vstack([np.zeros((1, 3)), angular_velocity(q_tool, base.t)])
+    torque = -resist * omega + rng.normal(0.0, torque_noise, size=omega.shape)  # resisting
+    if twist_rate:  # the teacher turns the tool about +z, driving it with its torque
+        t_in = np.cumsum(np.r_[0.0, np.diff(base.t)] * contact)  # time spent in contact
+        q_twist = np.array([matrix_to_quat(rotation_about([0, 0, 1.0], twist_rate * s))
+                            for s in t_in])
+        q_tool = quat_multiply(q_twist, q_tool)
+        torque[:, 2] += np.where(contact, np.sign(twist_rate) * twist_torque, 0.0)
+    torque[~contact] = rng.normal(0.0, torque_noise, size=(int((~contact).sum()), 3))
+    meta = dict(base.meta, scene="peg", tilt_deg=float(np.degrees(tilt)),
+                tilt_axis=axis.tolist(), resist=resist, twist_rate=twist_rate)
+    channels = dict(base.channels, quat_tool=q_tool, torque_tip=torque)
+    return Demonstration(base.t, base.x, base.f, name=base.name, meta=meta, channels=channels)

@@ -85,6 +85,12 @@ class Kinematics:
             N = np.eye(7) - np.linalg.pinv(J) @ J
             dq += N @ (0.05 * (HOME_Q - q))
             q = np.clip(q + np.clip(dq, -0.3, 0.3), -limit, limit)
+        if np.allclose(R_tool, R_TOOL_DOWN):
+            raise UnreachableStart(
+                f"start {np.round(target, 4).tolist()} m is out of the arm's reach with the tool "
+                f"pointing down; try a point 0.35-0.75 m in front of the base, 0.0-0.6 m high")
+        tilt = np.degrees(np.arccos(np.clip(-np.asarray(R_tool)[2, 2], -1.0, 1.0)))
         raise UnreachableStart(
             f"start {np.round(target, 4).tolist()} m is out of the arm's reach with the tool "
-            f"pointing down; try a point 0.35-0.75 m in front of the base, 0.0-0.6 m high")
+            f"tilted {tilt:.0f}° from pointing down; try a smaller tilt, or a point 0.35-0.75 m "
+            f"in front of the base, 0.0-0.6 m high")

@@ -72,13 +72,18 @@ class ReplayResult:
 
 def start_rotation(start_rpy_deg) -> np.ndarray:
     """The tool's orientation (3, 3) at a start tilted by ``start_rpy_deg`` (None: pointing
-    down); a one-line :class:`ComplyError` unless it is three finite numbers within ±90°."""
+    down); a one-line :class:`ComplyError` unless it is three finite numbers, roll and pitch
+    within ±90° (beyond, the tool points up) and yaw within ±180°."""
     if start_rpy_deg is None:
         return R_TOOL_DOWN
-    rpy = np.asarray(start_rpy_deg, dtype=float)
-    if rpy.shape != (3,) or not np.isfinite(rpy).all() or (np.abs(rpy) > 90).any():
-        raise ComplyError(f"start-rpy: expected three finite angles R P Y in degrees within "
-                          f"±90, got {np.asarray(start_rpy_deg).tolist()}")
+    try:
+        rpy = np.asarray(start_rpy_deg, dtype=float)
+    except (TypeError, ValueError):
+        rpy = np.full(1, np.nan)
+    if rpy.shape != (3,) or not np.isfinite(rpy).all() or (np.abs(rpy[:2]) > 90).any() \
+            or abs(rpy[2]) > 180:
+        raise ComplyError(f"start-rpy: expected three finite angles R P Y in degrees (roll and "
+                          f"pitch within ±90, yaw within ±180), got {list(start_rpy_deg)}")
     return tool_rotation_from_rpy(rpy)
 
 

@@ -11,7 +11,9 @@ from app.files.inputs import load_demonstrations
 from learner import learn
 from learner.combine import DEFAULT_ESTIMATOR, ESTIMATORS
 from learner.evaluation import direction_error_deg
+from learner.errors import ComplyError
 from learner.spec import DEFAULT_THETA_THRESHOLD, LearnedSpec, save_spec
+from learner.spec6 import DEFAULT_K_ROT, DEFAULT_ROTATIONAL_THETA_THRESHOLD
 from learner.stiffness import DEFAULT_K
 
 DOWN = np.array([0.0, 0.0, -1.0])
@@ -41,7 +43,23 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--skip-unusable", action="store_true",
                    help="leave out demonstrations with no contact or no sliding (named in the "
                         "warnings) instead of failing on them")
+    p.add_argument("--dof", default="3", metavar="{3,6}",
+                   help="3: translation, the paper's method (default); 6: also the rotation, "
+                        "from the channels quat_tool and torque_tip (docs/six_d.md)")
+    p.add_argument("--k-rot", type=float, default=DEFAULT_K_ROT, metavar="K",
+                   help=f"6-D: rotational stiffness [N·m/rad] (default {DEFAULT_K_ROT:g})")
+    p.add_argument("--rotational-theta-threshold", type=float,
+                   default=DEFAULT_ROTATIONAL_THETA_THRESHOLD, metavar="T",
+                   help="6-D: θ_r above T means one rotational compliant axis (default "
+                        f"{DEFAULT_ROTATIONAL_THETA_THRESHOLD:g})")
     p.set_defaults(func=run)
+
+
+def parse_dof(text: str) -> int:
+    """``--dof``: the integer 3 or 6, else one line (exit 2)."""
+    if text.strip() not in ("3", "6"):
+        raise ComplyError(f"--dof: expected 3 or 6, got {text!r}")
+    return int(text)
 
 
 def _vec(v: np.ndarray) -> str:
@@ -67,15 +85,38 @@ def summary(spec: LearnedSpec) -> str:
                  + "  (m/s)^2")
     lines.append(f"  stiffness K [N/m] (k = {spec.k:g})")
     lines.extend("    " + " ".join(f"{v:8.1f}" for v in row) for row in spec.stiffness)
+    rot = spec.rotational
+    if rot is not None:
+        theta_r = "inf" if not np.isfinite(rot.theta) else f"{rot.theta:.2f}"
+        decision = {0: "no rotational compliance: stiff about every axis",
+                    1: "1 rotational compliant axis",
+                    2: "2 rotational compliant axes"}[rot.n_compliant_axes]
+        applied = sum(rot.torque_applied)
+        lines.append("rotation (6-D; world axes, torques about the tool tip)")
+        if rot.direction is None:
+            lines.append(f"  direction d_r     none (no intended torque: {applied} of "
+                         f"{len(rot.torque_applied)} demonstrations drove their turn)")
+        else:
+            lines.append(f"  direction d_r     {_vec(rot.direction)}  at {rot.speed:.3f} rad/s")
+        lines.append(f"  theta_r           {theta_r}  (threshold {rot.theta_threshold:g}) -> "
+                     f"{decision}")
+        for i, axis in enumerate(rot.compliant_axes):
+            lines.append(f"  compliant axis {i + 1}  {_vec(axis)}")
+        lines.append("  turned            " + " ".join(f"{a:.1f}" for a in rot.turn_deg)
+                     + "  deg")
+        lines.append(f"  stiffness K_rot [N·m/rad] (k_rot = {rot.k:g})")
+        lines.extend("    " + " ".join(f"{v:8.2f}" for v in row) for row in rot.stiffness)
     return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
+    dof = parse_dof(args.dof)
     demos = load_demonstrations(args.paths)
     spec = learn(demos, estimator=args.estimator, theta_threshold=args.theta_threshold, k=args.k,
                  v_des=args.v_des, force_threshold=args.force_threshold,
                  allow_implausible=args.allow_implausible,
-                 skip_unusable=args.skip_unusable)
+                 skip_unusable=args.skip_unusable, dof=dof, k_rot=args.k_rot,
+                 rotational_theta_threshold=args.rotational_theta_threshold)
     for warning in spec.warnings:
         print(f"comply: warning: {warning}", file=sys.stderr)
     if args.out:

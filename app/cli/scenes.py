@@ -31,4 +31,8 @@ def run(args: argparse.Namespace) -> int:
               f"friction {s.friction:g}")
         if s.opening_center is not None:
             print(f"  opening centre {_fmt(s.opening_center)} m   radius {s.opening_radius:.3f} m")
+        if s.rotational:
+            print(f"  rotational: the tool ({s.tool}) must turn; rotational compliant axes "
+                  f"{s.expected_rotational_compliant_axes}, starts tilted up to "
+                  f"{s.max_start_tilt_deg:g} deg")
     return 0

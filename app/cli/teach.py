@@ -30,6 +30,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="teacher's error in force direction [deg] (default 6)")
     p.add_argument("--friction", type=float, default=None, help="friction coefficient μ")
     p.add_argument("--tilt-deg", type=float, default=None, help="funnel tilt [deg]")
+    p.add_argument("--tilt-start-deg", type=float, default=0.0, metavar="MAX",
+                   help="start the tool tilted by up to MAX degrees about a random horizontal "
+                        "axis, held loosely so the fixture can turn it (scripted teacher)")
     p.set_defaults(func=run)
 
 
@@ -42,7 +45,10 @@ def run(args: argparse.Namespace) -> int:
         raise ComplyError(f"--noise-deg: expected 0..45 degrees, got {args.noise_deg}")
     folder = teach_session(args.scene, args.scripted, args.out, seed=args.seed, style=args.style,
                            noise_deg=args.noise_deg, friction=args.friction,
-                           tilt_deg=args.tilt_deg, teacher=args.teacher)
+                           tilt_deg=args.tilt_deg, teacher=args.teacher,
+                           tilt_start_deg=args.tilt_start_deg)
     by = "" if args.teacher == "scripted" else f" ({args.teacher} teacher)"
+    if args.tilt_start_deg > 0:
+        by += f", starts tilted up to {args.tilt_start_deg:g}°"
     print(f"{args.scripted} demonstrations of {args.scene}{by} written to {folder}")
     return 0
