@@ -63,14 +63,19 @@ def scripted_demonstration(world: World, rng: np.random.Generator, noise_deg: fl
                            side: int | None = None, style: str = "direct", start=None,
                            name: str = "", spring: SpringParams = SpringParams(),
                            azimuth: float | None = None, aim: str = "direction",
-                           tilt_start_deg: float = 0.0) -> Demonstration:
+                           tilt_start_deg: float = 0.0,
+                           tilt_axis_azimuth: float | None = None,
+                           grip: SpringParams = SOFT_HOLD) -> Demonstration:
     """One demonstration of ``world``'s scene by the scripted teacher (module docstring).
 
     ``side`` (+1/-1) picks the side of the start region (valleys, grooves); ``azimuth`` [rad]
     places the start over one part of a round opening; ``start`` (3,) [m] overrides both.
     ``aim="direction"`` pushes along the scene's insertion direction (an operator who knows
     the task), ``aim="goal"`` straight at the goal from wherever the tip is.
-    ``tilt_start_deg`` [deg]: start tilted by up to this, held loosely (module docstring)."""
+    ``tilt_start_deg`` [deg]: start tilted by up to this, held loosely (module docstring), about
+    a horizontal axis of random azimuth or of ``tilt_axis_azimuth`` [rad]; ``grip``: the
+    loose hand's rotational stiffness and damping (``k_rot``, ``c_rot``, ``k_twist``,
+    ``c_twist`` of it replace ``spring``'s)."""
     if aim not in ("direction", "goal"):
         raise TeacherError(f"aim: expected 'direction' or 'goal', got {aim!r}")
     if style not in ("direct", "indirect"):
@@ -84,10 +89,12 @@ def scripted_demonstration(world: World, rng: np.random.Generator, noise_deg: fl
         side = 1 if (np.asarray(start) - region.center) @ region.u_dir >= 0 else -1
     R_start, tilt_deg, tilt_axis = None, 0.0, None
     if tilt_start_deg > 0:
-        R_start, tilt_deg, tilt_axis = tilted_start_rotation(rng, tilt_start_deg)
+        R_start, tilt_deg, tilt_axis = tilted_start_rotation(rng, tilt_start_deg,
+                                                             tilt_axis_azimuth)
     loose = tilt_start_deg > 0 or info.rotational
     if loose:
-        spring = replace(spring, k_rot=SOFT_HOLD.k_rot, c_rot=SOFT_HOLD.c_rot)
+        spring = replace(spring, k_rot=grip.k_rot, c_rot=grip.c_rot, k_twist=grip.k_twist,
+                         c_twist=grip.c_twist)
     sim = Simulator(world)
     place_at_start(sim, start, R_start)
     R0 = sim.tip_rotation()
@@ -155,7 +162,8 @@ def scripted_demonstration(world: World, rng: np.random.Generator, noise_deg: fl
         meta.update(hold="loose", start_tilt_deg=tilt_deg,
                     start_tilt_axis=None if tilt_axis is None else tilt_axis.tolist(),
                     start_quat_tool=mat_to_quat_wxyz(R0).tolist(),
-                    spring_k_rot=spring.k_rot, spring_c_rot=spring.c_rot)
+                    spring_k_rot=spring.k_rot, spring_c_rot=spring.c_rot,
+                    spring_k_twist=spring.k_twist, spring_c_twist=spring.c_twist)
     return sim.stop_recording(name=name, meta=meta)
 
 
@@ -178,8 +186,11 @@ def rerun_anchor_path(world: World, demo: Demonstration, name: str = "",
     grip = None
     if demo.meta.get("hold") == "loose" and "anchor_quat" in demo.channels:
         grip = np.asarray(demo.channels["anchor_quat"], dtype=float)
-        spring = replace(spring, k_rot=float(demo.meta.get("spring_k_rot", SOFT_HOLD.k_rot)),
-                         c_rot=float(demo.meta.get("spring_c_rot", SOFT_HOLD.c_rot)))
+        m = demo.meta
+        spring = replace(spring, k_rot=float(m.get("spring_k_rot", SOFT_HOLD.k_rot)),
+                         c_rot=float(m.get("spring_c_rot", SOFT_HOLD.c_rot)),
+                         k_twist=m.get("spring_k_twist", SOFT_HOLD.k_twist),
+                         c_twist=m.get("spring_c_twist", SOFT_HOLD.c_twist))
     ctrl = SpringController(spring, R_hold=R_TOOL_DOWN if grip is None
                             else quat_wxyz_to_mat(grip[0]))
     sim = Simulator(world, q=q0)
@@ -207,11 +218,15 @@ def demonstration_function(teacher: str = "scripted"):
 
 def scripted_batch(world: World, n: int, seed: int = 0, style: str = "direct",
                    noise_deg: float = 6.0, teacher: str = "scripted",
-                   tilt_start_deg: float = 0.0) -> list[Demonstration]:
+                   tilt_start_deg: float = 0.0, tilt_axis_azimuth: float | None = None,
+                   grip: SpringParams = SOFT_HOLD) -> list[Demonstration]:
     """``n`` demonstrations with sides alternating +1, -1, ... (a batch of 4 holds 2 of each),
     by the scripted teacher or, ``teacher="human"``, the human-like one
     (:mod:`scenes.human_teacher`; ``noise_deg`` is then the RMS of its aim error).
-    ``tilt_start_deg`` > 0: tilted starts (the scripted teacher only)."""
+    ``tilt_start_deg`` > 0: tilted starts (the scripted teacher only), about horizontal axes a
+    quarter turn apart from one demonstration to the next (+ jitter; a batch of 4 tilts every
+    way, as the paper's batches hold both sides of the valley), or, with ``tilt_axis_azimuth``
+    [rad], about that one axis, its sign alternating (one rotational compliant axis)."""
     make = demonstration_function(teacher)
     check_tilt(tilt_start_deg)
     extra = {}
@@ -220,6 +235,7 @@ def scripted_batch(world: World, n: int, seed: int = 0, style: str = "direct",
             raise TeacherError("tilt-start-deg: only the scripted teacher starts tilted "
                                "(drop --teacher human or the tilt)")
         extra["tilt_start_deg"] = float(tilt_start_deg)
+        extra["grip"] = grip
     rng = np.random.default_rng(seed)
     round_opening = world.scene.start_region.shape == "disk"
     demos = []
@@ -227,6 +243,10 @@ def scripted_batch(world: World, n: int, seed: int = 0, style: str = "direct",
         side = 1 if i % 2 == 0 else -1
         # round openings: starts spread around the rim, a quarter turn apart (+ jitter)
         azimuth = (i * np.pi / 2 + rng.uniform(-0.4, 0.4)) if round_opening else None
+        if tilt_start_deg > 0:
+            extra["tilt_axis_azimuth"] = (
+                i * np.pi / 2 + np.pi / 4 + rng.uniform(-0.4, 0.4) if tilt_axis_azimuth is None
+                else tilt_axis_azimuth + (np.pi if i % 2 else 0.0))
         demos.append(make(
             world, rng, noise_deg, side=None if round_opening else side, style=style,
             azimuth=azimuth, name=f"{world.scene.name}-{style}-{i:02d}", **extra))

@@ -36,13 +36,16 @@ def _tilt(u: np.ndarray, angle_rad: float, azimuth: float) -> np.ndarray:
     return np.cos(angle_rad) * u + np.sin(angle_rad) * w
 
 
-def tilted_start_rotation(rng: np.random.Generator, max_tilt_deg: float
+def tilted_start_rotation(rng: np.random.Generator, max_tilt_deg: float,
+                          axis_azimuth: float | None = None
                           ) -> tuple[np.ndarray, float, np.ndarray]:
     """A start orientation (3, 3) tilted from pointing down by an angle drawn uniformly in
-    [0, ``max_tilt_deg``] [deg] about a horizontal axis of uniform azimuth; returns it, the angle
-    [deg] and the axis (3,)."""
+    [0, ``max_tilt_deg``] [deg] about a horizontal axis of uniform azimuth, or of
+    ``axis_azimuth`` [rad]; returns it, the angle [deg] and the axis (3,)."""
     angle = float(rng.uniform(0.0, max_tilt_deg))
     phi = rng.uniform(0.0, 2 * np.pi)
+    if axis_azimuth is not None:
+        phi = float(axis_azimuth)
     axis = np.array([np.cos(phi), np.sin(phi), 0.0])
     return rotation_about(axis, np.deg2rad(angle)) @ R_TOOL_DOWN, angle, axis
 

@@ -48,9 +48,10 @@ class SpringParams:
 #: A hand holding the tool loosely in rotation (the scripted teacher's on a tilted start): the
 #: spring's 300 N/m and its cap as the firm hand's, the pivot about the axes across the tool 20
 #: times softer (a 10° lag is 0.35 N·m) and barely damped, the twist about the tool's own axis
-#: held as firmly as the pen is. Without the firm twist the arm's own dynamics (its wrist turns
-#: nine times more easily about the tool axis than across it) twisted the peg by 3-10° while the
-#: chamfer righted it (measured on 8 tilted demonstrations, docs/six_d.md).
+#: held as firmly as the pen is: a grip that lets the peg pivot but not spin. Held loosely about
+#: every axis the peg also twisted while the chamfer righted it, which the learner then saw as
+#: rotational compliance about a tilted axis (``python -m app.bench.six_d --only grip``,
+#: docs/six_d.md).
 SOFT_HOLD = SpringParams(k_rot=2.0, c_rot=0.05, k_twist=40.0, c_twist=2.0)
 
 
