@@ -22,7 +22,8 @@ A demonstration, every 10 ms (100 Hz):
 The hand feels the touch from the tared sensor once physics has run (:func:`felt_force`).
 
 **Tilted starts** (``tilt_start_deg`` = MAX > 0, ``comply teach --tilt-start-deg MAX``): the tool
-starts tilted by an angle drawn uniformly in [0, MAX] about a horizontal axis of random azimuth,
+starts tilted by an angle drawn uniformly in [MAX/3, MAX] about a horizontal axis of random
+azimuth (in a batch, the axes a quarter turn apart from one demonstration to the next),
 and the hand holds it loosely in rotation (:data:`scenes.teaching.SOFT_HOLD`, 2 N·m/rad): before
 the touch its grip keeps the start's orientation, from the touch on the grip follows the tool's
 orientation (50 ms), so the fixture's chamfer can turn the tool, as a person lets a peg settle

@@ -40,9 +40,10 @@ def tilted_start_rotation(rng: np.random.Generator, max_tilt_deg: float,
                           axis_azimuth: float | None = None
                           ) -> tuple[np.ndarray, float, np.ndarray]:
     """A start orientation (3, 3) tilted from pointing down by an angle drawn uniformly in
-    [0, ``max_tilt_deg``] [deg] about a horizontal axis of uniform azimuth, or of
-    ``axis_azimuth`` [rad]; returns it, the angle [deg] and the axis (3,)."""
-    angle = float(rng.uniform(0.0, max_tilt_deg))
+    [``max_tilt_deg`` / 3, ``max_tilt_deg``] [deg] (5-15° for 15°: a start barely tilted shows
+    the learner no turn) about a horizontal axis of uniform azimuth, or of ``axis_azimuth``
+    [rad]; returns it, the angle [deg] and the axis (3,)."""
+    angle = float(rng.uniform(max_tilt_deg / 3.0, max_tilt_deg))
     phi = rng.uniform(0.0, 2 * np.pi)
     if axis_azimuth is not None:
         phi = float(axis_azimuth)
