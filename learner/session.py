@@ -39,12 +39,16 @@ SESSION_FORMAT = "comply-session"
 SESSION_FORMAT_VERSION = 1
 SESSION_FILE = "session.json"
 UNITS = {"t": "s", "x": "m", "f": "N", "spring_force": "N", "anchor": "m", "q": "rad",
-         "torque": "N m"}
+         "torque": "N m", "torque_tip": "N m"}
 FRAMES = {
     "world": "right-handed, z up, metres; every vector of a demonstration is in this frame",
     "f": "force the tool exerts on the environment as the wrist sensor reads it, tool weight "
          "removed (pushing down into a funnel is f_z < 0)",
     "quaternions": "w, x, y, z",
+    "quat_tool": "the tool's orientation R_world_tool (tool frame: z from the sensor to the tip)",
+    "torque": "the wrist sensor's torque on the tool about the sensor site, world axes, not tared",
+    "torque_tip": "torque the tool exerts on the environment about the tool tip, world axes, "
+                  "tool weight removed",
 }
 
 

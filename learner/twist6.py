@@ -3,7 +3,7 @@
 Comply learns rotation as a second 3-D problem beside translation (:mod:`learner.spec6`). The
 alternative is one 6-D problem: with a length ℓ [m] that makes the units agree,
 
-    ν̄ = [v̄; ℓ ω̄]  [m/s]        w̄ = [f̄; τ̄ / ℓ]  [N]        (ν̄ · w̄ = f̄ · v̄ + τ̄ · ω̄, a power)
+    ν̄ = [v̄; ℓ ω̄] [m/s]     w̄ = [f̄; τ̄ / ℓ] [N]     (ν̄ · w̄ = f̄ · v̄ + τ̄ · ω̄, a power)
     ŵ = w̄ / |w̄|,  ν_f = (ν̄ · ŵ) ŵ,  ν_c = ν̄ - ν_f              (Eq. 1-3 in 6-D)
     Σ_c = cov(ν_c) (6, 6), its eigenvectors the 6-D compliant directions (screws)
 

@@ -19,10 +19,10 @@ direction d_r the target orientation turns about it at ω_des (Eq. 12 for rotati
 ``R*_t = exp(d_r ω_des Δt) R*_{t-1}``), under the same kind of stopping rule (its rotational push
 ``d_rᵀ K_rot e_rot`` below ``torque_limit``). The rotational damping is isotropic, like D:
 ``D_rot = c_rot I`` with ``c_rot`` from the spec's rotational k by :func:`rotational_damping_for`:
-1.0 N·m·s/rad at 60 N·m/rad, scaled with √k (a constant damping ratio). The 3-D hold's
-3 N·m·s/rad let the chamfer turn the peg upright from 38 of 48 tilted starts, 1.5 from 48 and
-1.0 from 48 with more margin (docs/six_d.md); the arm's own joint damping adds about
-1.3 N·m·s/rad about the horizontal axes through the tip.
+1.0 N·m·s/rad at 60 N·m/rad, scaled with √k (a constant damping ratio). With the 3-D hold's
+3 N·m·s/rad the chamfer turned the peg upright from 21 of 24 tilted starts, with 2 from 23, with
+1.5 and 1.0 from all 24 (``python -m app.bench.six_d --only damping``, docs/six_d.md); the arm's
+own joint damping adds 1.35-1.41 N·m·s/rad about the horizontal axes through the tip.
 
 Eq. 12, feed-forward at 100 Hz: ``x*_t = x*_{t-1} + d v_des Δt``.
 

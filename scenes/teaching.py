@@ -14,8 +14,10 @@ The hand also holds the tool's orientation: a rotational spring about the tool t
 hand (:data:`SOFT_HOLD`, a few N·m/rad) lets the fixture turn the tool, as a hand holding a peg
 loosely does. ``k_twist``/``c_twist`` (when set) hold the twist about the tool's own axis apart:
 ``K_rot = k_rot I + (k_twist - k_rot) a aᵀ`` with ``a`` the tool axis (refreshed at 100 Hz), a
-grip that lets the peg pivot but not spin in the fingers. The elbow drifts nowhere (a weak joint spring toward the home posture in the
-Jacobian's null space). Joint torques: ``τ = g(q) + Jᵀ [F; M] + N (k_q (q_home - q) - c_q q̇)``,
+grip that lets the peg pivot but not spin in the fingers.
+
+The elbow drifts nowhere (a weak joint spring toward the home posture in the Jacobian's null
+space). Joint torques: ``τ = g(q) + Jᵀ [F; M] + N (k_q (q_home - q) - c_q q̇)``,
 g from pinocchio (the posture term is refreshed at 100 Hz, see
 :class:`scenes.task_space.TaskSpace`).
 """

@@ -1,6 +1,6 @@
 """6-D compliant motions on ``peg-in-hole``, measured headless in one run (docs/six_d.md).
 
-``python -m app.bench.six_d [--n 12] [--starts 24] [--seed 14] [--workers 2] [--only PART ...]``
+``python -m app.bench.six_d [--n 16] [--starts 24] [--seed 14] [--workers 2] [--only PART ...]``
 teaches the peg-in-hole with the scripted teacher from starts tilted up to 15° (held loosely in
 rotation, ``comply teach --tilt-start-deg 15``), learns 3-D and 6-D specs, and prints:
 
@@ -12,6 +12,7 @@ rotation, ``comply teach --tilt-start-deg 15``), learns 3-D and 6-D specs, and p
   orientation hold, 60 N·m/rad, at the start's tilt) and a uniformly soft wrist (the 3-D spec's
   translation, 2 N·m/rad about every axis): how many went in, the peak contact force and the peak
   torque about the tip (tared wrist sensor), and the tilt left at the end;
+- ``soft``: the uniformly soft wrist at several stiffnesses, on the replay part's starts;
 - ``theta``: θ_r of batches of 4 from two sets, starts tilted about one fixed horizontal axis
   (one rotational compliant axis) and about random ones (two); the threshold halfway between,
   as the paper's Fig. 5 chose θ;
@@ -38,12 +39,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-PARTS = ("learn", "replay", "theta", "torque", "grip", "weighted", "damping", "cost")
+PARTS = ("learn", "replay", "soft", "theta", "torque", "grip", "weighted", "damping", "cost")
 SCENE = "peg-in-hole"
 TILT_MAX_DEG = 15.0  # [deg] the teacher's starts
 REPLAY_TILT_DEG = (5.0, 15.0)  # [deg] the replays' starts
 LENGTHS_M = (0.005, 0.02, 0.135, 0.5)  # [m] ℓ of the weighted 6-D reading
 C_ROTS = (3.0, 2.0, 1.5, 1.0, 0.5)  # [N·m·s/rad] the damping part
+K_SOFTS = (0.5, 2.0, 6.0)  # [N·m/rad] the soft part
 DOWN = np.array([0.0, 0.0, -1.0])
 
 
@@ -56,6 +58,7 @@ class ReplayTask6:
     rpy: tuple[float, float, float]
     baseline: str | None = None
     c_rot: float | None = None  # override the 6-D spec's rotational damping
+    k_soft: float | None = None  # a uniformly soft wrist of this stiffness [N·m/rad]
 
 
 def run_task(task: ReplayTask6) -> dict:
@@ -67,9 +70,17 @@ def run_task(task: ReplayTask6) -> dict:
     world = build_world(SCENE)
     run = ReplayRun(world, task.spec, np.array(task.start), task.baseline,
                     start_rpy_deg=task.rpy)
+    ctrl = None
     if task.c_rot is not None:
         ctrl = ImpedanceController.from_spec(task.spec, ImpedanceParams(c_rot=task.c_rot),
                                              R_hold=run.controller.R_hold)
+    if task.k_soft is not None:
+        from scenes.impedance import rotational_damping_for
+        ctrl = ImpedanceController(task.spec.stiffness, task.spec.direction, task.spec.speed,
+                                   ImpedanceParams(c_rot=rotational_damping_for(task.k_soft)),
+                                   run.controller.R_hold,
+                                   rotational_stiffness=task.k_soft * np.eye(3))
+    if ctrl is not None:
         run.controller = ctrl
         run.sim.set_controller(ctrl)
     t0 = time.perf_counter()
@@ -153,18 +164,20 @@ def replay_part(spec3, spec6, starts, workers: int) -> dict:
                                                  None),
              ("3-D spec, uniformly soft wrist (2 N·m/rad)", spec3, "soft-wrist"))
     tasks = [ReplayTask6(spec, p, rpy, base) for _, spec, base in kinds for p, rpy in starts]
-    results = parallel.run_all(run_task, tasks, workers, "6-D replays")
+    results = parallel.run_all(run_task, tasks, workers, "6-D replays", quiet=True)
     out = {}
-    print(f"| controller | went in | peak contact force [N] | peak torque about the tip "
-          f"[N·m] | tilt left [deg] | simulated / wall [s] |")
-    print("|---|---|---|---|---|---|")
+    print(f"| controller | went in | tip to goal at the end [mm] | peak contact force [N] | "
+          f"peak torque about the tip [N·m] | tilt left [deg] | simulated / wall [s] |")
+    print("|---|---|---|---|---|---|---|")
     for i, (name, _, _) in enumerate(kinds):
         rs = results[i * len(starts):(i + 1) * len(starts)]
         ok = sum(r["success"] for r in rs)
         out[name] = rs
         force = np.array([r["force"] for r in rs])
         torque = np.array([r["torque"] for r in rs])
-        print(f"| {name} | {ok}/{len(rs)} | {force.mean():.1f} (max {force.max():.1f}) | "
+        dist = np.array([r["distance_mm"] for r in rs])
+        print(f"| {name} | {ok}/{len(rs)} | {dist.min():.1f}-{dist.max():.1f} | "
+              f"{force.mean():.1f} (max {force.max():.1f}) | "
               f"{torque.mean():.2f} (max {torque.max():.2f}) | {_stats(r['tilt'] for r in rs)} "
               f"| {sum(r['duration'] for r in rs):.0f} / {sum(r['wall'] for r in rs):.0f} |")
     return out
@@ -268,7 +281,7 @@ def weighted_part(demos) -> None:
 def damping_part(spec6, starts, workers: int) -> None:
     from . import parallel
     tasks = [ReplayTask6(spec6, p, rpy, None, c) for c in C_ROTS for p, rpy in starts]
-    results = parallel.run_all(run_task, tasks, workers, "6-D damping")
+    results = parallel.run_all(run_task, tasks, workers, "6-D damping", quiet=True)
     print("| c_rot [N·m·s/rad] | went in | peak contact force [N] | duration [s] |")
     print("|---|---|---|---|")
     for i, c in enumerate(C_ROTS):
@@ -277,6 +290,19 @@ def damping_part(spec6, starts, workers: int) -> None:
               f"{np.mean([r['force'] for r in rs]):.1f} (max "
               f"{np.max([r['force'] for r in rs]):.1f}) | "
               f"{np.mean([r['duration'] for r in rs]):.2f} |")
+
+
+def soft_part(spec3, starts, workers: int) -> None:
+    from . import parallel
+    tasks = [ReplayTask6(spec3, p, rpy, None, None, k) for k in K_SOFTS for p, rpy in starts]
+    results = parallel.run_all(run_task, tasks, workers, "soft wrists", quiet=True)
+    print("| uniformly soft wrist [N·m/rad] | went in | peak contact force [N] | tilt left [deg] |")
+    print("|---|---|---|---|")
+    for i, k in enumerate(K_SOFTS):
+        rs = results[i * len(starts):(i + 1) * len(starts)]
+        print(f"| {k:g} | {sum(r['success'] for r in rs)}/{len(rs)} | "
+              f"{np.mean([r['force'] for r in rs]):.1f} (max "
+              f"{np.max([r['force'] for r in rs]):.1f}) | {_stats(r['tilt'] for r in rs)} |")
 
 
 def cost_part(spec6, repeats: int) -> None:
@@ -298,7 +324,8 @@ def cost_part(spec6, repeats: int) -> None:
         return sim, state
 
     sims = {"peg in the hole (peg-in-hole)": pushing(SCENE),
-            "ball tip in the hole (chamfered-hole)": pushing("chamfered-hole")}
+            "ball tip in the hole (chamfered-hole)": pushing("chamfered-hole"),
+            "ball tip in the funnel (funnel)": pushing("funnel")}
     best: dict[str, list[float]] = {k: [] for k in sims}
     for _ in range(repeats):
         for name, (sim, state) in sims.items():
@@ -308,11 +335,27 @@ def cost_part(spec6, repeats: int) -> None:
             for _ in range(500):
                 mujoco.mj_step(m, d)
             best[name].append((time.perf_counter() - t0) / 500 * 1e6)
+    peg = np.array(best["peg in the hole (peg-in-hole)"])
     for name, v in best.items():
+        ratio = np.median(peg / np.array(v))  # per repeat: the two chunks ran moments apart
         print(f"- {name}: mj_step {min(v):.0f} µs fastest, {np.median(v):.0f} µs median of "
-              f"{repeats} (500 steps each, {sims[name][0].data.ncon} contacts)")
+              f"{repeats} (500 steps each, {sims[name][0].data.ncon} contacts); the peg's step "
+              f"costs {ratio:.2f}× this one (median of the per-repeat ratios)")
+    import pinocchio as pin
+
+    from scenes.robot import JOINT_DAMPING
     world = build_world(SCENE)
     start = world.scene.opening_center + [0.002, 0.001, 0.02]
+    kin = Simulator(world).kin
+    q = kin.solve_ik(start)
+    pin.computeJointJacobians(world.pin_model, kin.data, q)
+    pin.updateFramePlacements(world.pin_model, kin.data)
+    J = pin.getFrameJacobian(world.pin_model, kin.data, kin.tip_frame, pin.LOCAL_WORLD_ALIGNED)
+    Jp = np.linalg.pinv(J)
+    D_tip = Jp.T @ (JOINT_DAMPING * np.eye(J.shape[1])) @ Jp  # the joints' damping at the tip
+    print(f"- the arm's own joint damping ({JOINT_DAMPING:g} N·m·s/rad per joint) at the tip, "
+          f"over the hole: {', '.join(f'{v:.2f}' for v in np.linalg.eigvalsh(D_tip[3:, 3:]))} "
+          f"N·m·s/rad about the rotational axes (smallest: the tool's own axis)")
     t0 = time.perf_counter()
     r = run_replay(world, spec6, start, start_rpy_deg=(8.0, 4.0, 0.0))
     wall = time.perf_counter() - t0
@@ -322,7 +365,7 @@ def cost_part(spec6, repeats: int) -> None:
 
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--n", type=int, default=12, help="demonstrations per set (multiple of 4)")
+    p.add_argument("--n", type=int, default=16, help="demonstrations per set (multiple of 4)")
     p.add_argument("--starts", type=int, default=24, help="tilted replay starts")
     p.add_argument("--seed", type=int, default=14)
     p.add_argument("--workers", type=int, default=2)
@@ -348,6 +391,9 @@ def main(argv=None) -> None:
         if "replay" in args.only:
             print(f"\n== replay from {len(starts)} tilted starts (specs from all {args.n})")
             replay_part(spec3, spec6, starts, args.workers)
+        if "soft" in args.only:
+            print("\n== soft: a uniformly soft wrist, stiffer and softer")
+            soft_part(spec3, starts, args.workers)
         if "theta" in args.only:
             print(f"\n== theta: θ_r of batches of 4 ({args.n} demonstrations per set)")
             theta_part(args.n, args.seed)
