@@ -12,12 +12,16 @@ Public API (one concept per module):
   ``start_recording()/recorded(key)/stop_recording()``.
 - :mod:`scenes.task_space`: ``TaskSpace`` (J, J q̇, the null-space posture torque) and the
   small-angle rotation error, shared by both controllers.
-- :mod:`scenes.teaching`: ``SpringController`` (``set_anchor(p)``), the operator's hand.
-- :mod:`scenes.impedance`: ``ImpedanceController.from_spec(spec)``, ``.stiff_baseline(d, v)``.
-- :mod:`scenes.replay`: ``ReplayRun(world, spec, start, sim=None)`` (``tick()``, ``done``,
-  ``result()``),
-  ``run_replay(world, spec, start, baseline=None) -> ReplayResult``, ``place_at_start``.
-- :mod:`scenes.teacher`: ``scripted_demonstration(world, rng, noise_deg, side, style)``,
+- :mod:`scenes.teaching`: ``SpringController`` (``set_anchor(p)``,
+  ``set_orientation_anchor(R)``), the operator's hand; ``SOFT_HOLD``, a loose grip.
+- :mod:`scenes.impedance`: ``ImpedanceController.from_spec(spec)`` (6-D for a 6-D spec),
+  ``.stiff_baseline(d, v)``.
+- :mod:`scenes.replay`: ``ReplayRun(world, spec, start, sim=None, start_rpy_deg=None)``
+  (``tick()``, ``done``, ``result()``),
+  ``run_replay(world, spec, start, baseline=None, start_rpy_deg=None) -> ReplayResult``,
+  ``place_at_start``, ``start_rotation(rpy)``.
+- :mod:`scenes.teacher`: ``scripted_demonstration(world, rng, noise_deg, side, style,
+  tilt_start_deg=0)``,
   ``scripted_batch(..., teacher="scripted"|"human")``, ``rerun_anchor_path``, ``teach_session``.
 - :mod:`scenes.human_teacher`: ``human_demonstration(world, rng, noise_deg, side, style,
   failure="random")``, a human-like teacher (aim error, tremor, hesitation, rest, failures).

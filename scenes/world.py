@@ -10,7 +10,8 @@ are soft and convex: while a contact slides, the friction rows' reference accele
 and pushes the surfaces apart at a rate that grows with μ · b · v_slip. With MuJoCo's default time
 constant (0.02 s) on every row, the sliding ball tip hopped off the plates every few milliseconds
 and 21-34 % of the in-contact samples of a scripted demonstration read |f| < 0.5 N. So the ball
-tip touches the fixtures through explicit contact pairs whose friction rows have their own, slower
+tip (on ``peg-in-hole``, the peg's lower 45 mm, the geom of the same name) touches the fixtures
+through explicit contact pairs whose friction rows have their own, slower
 time constant (0.2 s) while the normal keeps MuJoCo's default (stiff: ~0.1 mm under 10 N), and
 MuJoCo's no-slip post-pass (20 iterations) makes friction hard inside the cone, so a tool sticks
 where Coulomb says (Eq. 13) instead of creeping at 2 mm/s. The shaft keeps ordinary contacts
