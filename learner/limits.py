@@ -47,6 +47,9 @@ class Limits:
     #: Everything one input unpacks to: the files of a zip plus the arrays of every NPZ in it
     #: (nested archives count against the same budget), or all arrays of one session folder.
     max_unpacked_bytes: int = 512 * MiB
+    #: One upload to the studio (Import zip), refused before its bytes are buffered
+    #: (app/studio/upload_cap.py); it is then read within the limits above.
+    max_upload_bytes: int = 64 * MiB
 
 
 DEFAULT_LIMITS = Limits()

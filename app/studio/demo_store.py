@@ -1,20 +1,28 @@
 """The studio's demonstrations: :class:`DemoStore` holds them with their keep/discard flags and
 their detected in-contact phases, and saves each one into the working session folder
-(``sessions/studio-YYYYmmdd-HHMMSS/``) the moment it is added
+(``sessions/studio-YYYYmmdd-HHMMSS-XXXX/``) the moment it is added
 (:func:`learner.session.append_demonstration`). Pure numpy + learner.
+
+A working folder is claimed when its first demonstration is saved, by an exclusive ``mkdir`` of a
+name with a random suffix (:func:`claim_working_folder`), so two studios started in the same
+second, or sharing a sessions folder, never write into one.
 """
 
 from __future__ import annotations
 
 import json
+import secrets
 import time
 from pathlib import Path
 
 import numpy as np
 
 from learner import Demonstration
-from learner.errors import ComplyError
+from learner.errors import ComplyError, WriteError
+from learner.files import ensure_folder
 from learner.segmentation import contact_mask
+
+WORKING_PREFIX = "studio-"  # the working sessions' folder names (autosaves; not examples)
 
 
 def safe_contact_mask(demo: Demonstration) -> np.ndarray:
@@ -26,10 +34,14 @@ def safe_contact_mask(demo: Demonstration) -> np.ndarray:
 
 
 class DemoStore:
-    """Demonstrations with keep flags; each is saved into ``folder`` as soon as it is added."""
+    """Demonstrations with keep flags; each is saved into ``folder`` as soon as it is added.
 
-    def __init__(self, folder: Path | None, scene: dict):
+    With ``sessions_dir`` and no ``folder``, a new working folder is claimed there
+    (:func:`claim_working_folder`) when the first demonstration is saved."""
+
+    def __init__(self, folder: Path | None, scene: dict, sessions_dir: Path | None = None):
         self.folder = Path(folder) if folder is not None else None
+        self.sessions_dir = Path(sessions_dir) if sessions_dir is not None else None
         self.scene = dict(scene)
         self.demos: list[Demonstration] = []
         self.kept: list[bool] = []
@@ -53,7 +65,7 @@ class DemoStore:
         self.kept.append(kept)
         self.masks.append(safe_contact_mask(demo))
         idx = None
-        if autosave and self.folder is not None:
+        if autosave and self._folder_to_write() is not None:
             append_demonstration(self.folder, demo, kept=kept, scene=self.scene)
             idx = len(load_session_index(self.folder)) - 1
         self.saved_index.append(idx)
@@ -74,10 +86,25 @@ class DemoStore:
         self.demos, self.kept = list(demos), [bool(k) for k in kept]
         self.masks = [safe_contact_mask(d) for d in self.demos]
         self.saved_index = [None] * len(self.demos)
-        if self.folder is not None and self.demos:
+        if self.demos and self._folder_to_write() is not None:
             save_session(self.folder, self.scene, self.demos, kept=self.kept,
                          meta={"copied_from": "load"})
             self.saved_index = list(range(len(self.demos)))
+
+    @classmethod
+    def adopt(cls, folder: Path, scene: dict, demos, kept, masks) -> "DemoStore":
+        """A store over a working folder already written with ``demos`` (in that order, e.g. by
+        :mod:`app.studio.session_reader` off the loop thread): nothing is written here."""
+        store = cls(folder, scene)
+        store.demos, store.kept = list(demos), [bool(k) for k in kept]
+        store.masks = [np.asarray(m, dtype=bool) for m in masks]
+        store.saved_index = list(range(len(store.demos)))
+        return store
+
+    def _folder_to_write(self) -> Path | None:
+        if self.folder is None and self.sessions_dir is not None:
+            self.folder = claim_working_folder(self.sessions_dir)
+        return self.folder
 
     def index_of(self, name: str | None) -> int | None:
         """The position of the demonstration called ``name``, or None."""
@@ -95,9 +122,27 @@ class DemoStore:
 
 
 def working_store(sessions_dir: Path, scene: dict) -> DemoStore:
-    """A fresh working session ``sessions_dir/studio-YYYYmmdd-HHMMSS`` (created on the first
+    """A fresh working session in ``sessions_dir`` (its folder claimed on the first
     demonstration)."""
-    return DemoStore(Path(sessions_dir) / f"studio-{time.strftime('%Y%m%d-%H%M%S')}", scene)
+    return DemoStore(None, scene, sessions_dir=sessions_dir)
+
+
+def claim_working_folder(sessions_dir: Path) -> Path:
+    """Create and return a new folder ``sessions_dir/studio-YYYYmmdd-HHMMSS-XXXX`` (XXXX random
+    hex), by an exclusive ``mkdir``: a name another studio took is never shared."""
+    sessions_dir = ensure_folder(sessions_dir)
+    for _ in range(64):
+        folder = sessions_dir / (f"{WORKING_PREFIX}{time.strftime('%Y%m%d-%H%M%S')}-"
+                                 f"{secrets.token_hex(2)}")
+        try:
+            folder.mkdir()
+            return folder
+        except FileExistsError:
+            continue
+        except OSError as exc:
+            raise WriteError(f"{folder}: cannot create the working session folder "
+                             f"({exc.strerror or exc})") from None
+    raise WriteError(f"{sessions_dir}: cannot find a free name for a working session folder")
 
 
 def load_session_index(folder: Path) -> list:

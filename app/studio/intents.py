@@ -135,6 +135,53 @@ class Upload:
     data: bytes
 
 
+@dataclass(frozen=True)
+class UploadRefused:
+    """An upload refused before its bytes were buffered (:mod:`app.studio.upload_cap`)."""
+
+    filename: str
+    size_bytes: int
+    reason: str
+
+
+@dataclass(frozen=True)
+class SaveAnswer:
+    """The answer to "NAME exists" (Save session): ``choice`` "overwrite" (not offered for a
+    shipped example), "new" (save as ``new_name``) or "cancel"."""
+
+    name: str
+    choice: str
+    new_name: str = ""
+
+
+@dataclass(frozen=True)
+class SessionRead:
+    """A session read, checked and learned off the loop (:mod:`app.studio.session_reader`) and
+    already copied into the new working folder ``folder``: plain data for the loop to adopt."""
+
+    source: str  # what the user gave (the upload's name, the session's folder)
+    verb: str  # "Loaded" | "Imported"
+    list_label: str | None  # the session list's label it was loaded from (None: an upload)
+    folder: Any  # pathlib.Path of the working copy
+    scene: Any  # dict: the scene of the session (or of the world when the session has none)
+    demos: tuple  # learner.Demonstration, in the folder's order
+    kept: tuple  # bool each
+    masks: tuple  # (N,) bool each: the detected in-contact phases
+    spec: Any  # learner.LearnedSpec of the kept demonstrations, or None
+    theta_batches: tuple  # θ over batches of 4
+    note: str  # "" or why nothing was learned
+
+
+@dataclass(frozen=True)
+class ReadFailed:
+    """Reading a session or upload off the loop failed: ``message`` is the one line to show;
+    ``bug``: not a user's mistake (the traceback was printed)."""
+
+    source: str
+    message: str
+    bug: bool = False
+
+
 class Kind(Enum):
     """Every intent the studio knows; the comment names its payload (None: it carries none)."""
 
@@ -168,6 +215,10 @@ class Kind(Enum):
     LOAD = "load"  # SessionChoice
     EXPORT = "export"  # SessionName
     IMPORT = "import"  # Upload
+    UPLOAD_REFUSED = "upload_refused"  # UploadRefused: too large, before it was buffered
+    SAVE_ANSWER = "save_answer"  # SaveAnswer: the "NAME exists" dialog answered
+    SESSION_READ = "session_read"  # SessionRead: a Load or Import read off the loop
+    READ_FAILED = "read_failed"  # ReadFailed
 
 
 #: The payload type each kind carries (``type(None)``: none).
@@ -181,7 +232,8 @@ PAYLOAD: dict[Kind, type] = {
     Kind.REPLAY: ReplaySettings, Kind.REPLAY_MANY: ReplayManySettings,
     Kind.CLEAR_MAP: type(None),
     Kind.SAVE: SessionName, Kind.SESSION_PICKED: SessionChoice, Kind.LOAD: SessionChoice,
-    Kind.EXPORT: SessionName, Kind.IMPORT: Upload,
+    Kind.EXPORT: SessionName, Kind.IMPORT: Upload, Kind.UPLOAD_REFUSED: UploadRefused,
+    Kind.SAVE_ANSWER: SaveAnswer, Kind.SESSION_READ: SessionRead, Kind.READ_FAILED: ReadFailed,
 }
 
 

@@ -72,6 +72,18 @@ class ReplayOutcome:
     trajectory_m: np.ndarray  # (N, 3) [m] tool tip at 100 Hz
 
 
+@dataclass(frozen=True)
+class SavePrompt:
+    """Save session under a name that exists, waiting for the tab that asked (a dialog:
+    Overwrite when ``can_overwrite``, Save as ``new_name``, Cancel)."""
+
+    client: Any
+    name: str
+    new_name: str
+    can_overwrite: bool
+    why: str  # "is already saved", "is a shipped example and is read-only", ...
+
+
 @dataclass(slots=True)
 class RateCounter:
     """Frames drawn and simulated seconds per wall second, over windows of 1 s."""
@@ -127,3 +139,5 @@ class StudioState:
     selected_session: str | None = None
     sessions_message: str = ""
     last_export: bytes | None = None  # the latest exported zip (tests, tools)
+    save_prompt: SavePrompt | None = None  # a Save waiting for "overwrite?" to be answered
+    reading: Any = None  # app.studio.session_reader.SessionReading under way, or None

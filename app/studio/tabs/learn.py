@@ -156,12 +156,25 @@ def show(studio: Studio) -> None:
 
 
 # ---- the work (loop thread) -----------------------------------------------------------------
-def learn_now(studio: Studio, client=None, announce: bool = True) -> None:
-    """Learn from the kept demonstrations that have an in-contact phase, with the tab's settings
-    of its last intent; a user's mistake raises ComplyError and changes nothing."""
+def learned(kept: list, settings: LearnSettings) -> tuple:
+    """``(spec, θ over batches of 4)`` from the demonstrations ``kept`` with ``settings``; no
+    state is touched (also called off the loop, by :mod:`app.studio.session_reader`)."""
     from learner import learn
     from learner.calibration import thetas
 
+    spec = learn(kept, estimator=settings.estimator, theta_threshold=settings.theta_threshold)
+    batches: tuple[float, ...] = ()
+    if len(kept) >= BATCH_SIZE:
+        try:
+            batches = tuple(float(v) for v in thetas(kept, BATCH_SIZE))
+        except ComplyError:
+            batches = ()
+    return spec, batches
+
+
+def learn_now(studio: Studio, client=None, announce: bool = True) -> None:
+    """Learn from the kept demonstrations that have an in-contact phase, with the tab's settings
+    of its last intent; a user's mistake raises ComplyError and changes nothing."""
     s = studio.state
     store = s.store
     kept = [d for d, k, m in zip(store.demos, store.kept, store.masks) if k and m.any()]
@@ -171,14 +184,7 @@ def learn_now(studio: Studio, client=None, announce: bool = True) -> None:
         raise ComplyError("no kept demonstration with an in-contact phase: record one that "
                           "pushes into the fixture (or load a session)" if skipped else
                           "no kept demonstrations: record (or load) some first")
-    settings = s.learn_settings
-    spec = learn(kept, estimator=settings.estimator, theta_threshold=settings.theta_threshold)
-    batches: tuple[float, ...] = ()
-    if len(kept) >= BATCH_SIZE:
-        try:
-            batches = tuple(float(v) for v in thetas(kept, BATCH_SIZE))
-        except ComplyError:
-            batches = ()
+    spec, batches = learned(kept, s.learn_settings)
     s.spec, s.theta_batches = spec, batches
     s.dirty.add(Panel.LEARN)
     if announce:

@@ -1,10 +1,21 @@
 """The Sessions tab: save and load folders in ``sessions/`` (the shipped examples listed first),
 Export zip (a download) and Import zip (an upload).
 
-Everything is read completely before the studio's state is touched, so a bad folder or upload
-gives one notification and changes nothing. The zip itself is :mod:`app.files.session_zip`.
+Load session and Import zip are read, checked and learned off the loop thread
+(:mod:`app.studio.session_reader`); the result comes back as an intent, so a bad folder or upload
+gives one notification and changes nothing, and a large one never stalls the physics. An upload
+larger than ``max_upload_bytes`` is refused before viser buffers it (:mod:`app.studio.upload_cap`).
+The zip itself is :mod:`app.files.session_zip`.
 
-Intents: SAVE, SESSION_PICKED, LOAD, EXPORT, IMPORT.
+Saving never silently overwrites (:mod:`app.files.session_folder`): a session name that exists
+opens a dialog in the tab that asked (Overwrite / Save as NAME-2 / Cancel); the shipped examples
+are read-only (no Overwrite; loading one copies it into a working folder); a save asked from
+Python (no tab to ask) goes to the free name NAME-2 and says so. A name is one folder name:
+:func:`checked_name` refuses an empty name, more than :data:`MAX_NAME_CHARS` characters, a path
+('/', '\\', '..'), a leading '.', control characters or NUL.
+
+Intents: SAVE, SAVE_ANSWER, SESSION_PICKED, LOAD, EXPORT, IMPORT, UPLOAD_REFUSED, SESSION_READ,
+READ_FAILED.
 """
 
 from __future__ import annotations
@@ -16,21 +27,30 @@ from typing import TYPE_CHECKING, Callable
 
 import viser
 
+from app.files.session_folder import SessionExists, save_session_folder
 from app.files.session_zip import export_zip, import_zip
 from learner.errors import ComplyError
+from learner.limits import DEFAULT_LIMITS, refuse, size_text
 
-from ..demo_store import working_store
-from ..intents import Intent, Kind, SessionChoice, SessionName, Upload
-from ..state import Panel
+from .. import session_reader
+from ..demo_store import WORKING_PREFIX, DemoStore
+from ..intents import (Intent, Kind, ReadFailed, SaveAnswer, SessionChoice, SessionName,
+                       SessionRead, Upload, UploadRefused)
+from ..state import Panel, SavePrompt
 from ..widgets import assign
 from ..world_link import scene_names
-from . import learn, world
+from . import world
 
 if TYPE_CHECKING:
     from ..studio import Studio
 
 NO_SESSION = "(none)"
 EXAMPLE_PREFIX = "example: "
+#: The example sessions shipped in the repository's ``sessions/`` (``tools/make_examples.py``
+#: writes them; ``tests/test_studio_sessions.py`` keeps the two equal). When the studio's sessions
+#: folder is that folder (``comply`` run from the repository) these are the read-only ones.
+SHIPPED_EXAMPLES = ("valley-direct", "valley-indirect", "funnel", "funnel-tilted")
+MAX_NAME_CHARS = 64
 
 
 @dataclass
@@ -42,6 +62,8 @@ class SessionsPanel:
     export: viser.GuiButtonHandle
     upload: viser.GuiUploadButtonHandle
     info: viser.GuiMarkdownHandle
+    prompt: SavePrompt | None = None  # the state's prompt the open dialog shows
+    dialog: object = None  # its viser modal, or None
 
 
 def build(gui: viser.GuiApi) -> SessionsPanel:
@@ -77,6 +99,36 @@ def show(studio: Studio) -> None:
     assign(panel.saved, "value", value)
     assign(panel.saved, "options", names)
     assign(panel.info, "content", s.sessions_message)
+    if panel.prompt is not s.save_prompt:  # the "NAME exists" dialog follows the state
+        if panel.dialog is not None:
+            try:
+                panel.dialog.close()
+            except Exception:  # its tab closed meanwhile
+                pass
+        panel.dialog = None if s.save_prompt is None else _open_dialog(studio, s.save_prompt)
+        panel.prompt = s.save_prompt
+
+
+def _open_dialog(studio: Studio, prompt: SavePrompt):
+    """The modal asking what to do with a name that exists, in the tab that asked."""
+    gui = prompt.client.gui
+    submit = studio.submit
+
+    def answer(choice: str):
+        return lambda e: submit(Intent(Kind.SAVE_ANSWER,
+                                       SaveAnswer(prompt.name, choice, prompt.new_name), e.client))
+    try:
+        modal = gui.add_modal(f"“{prompt.name}” exists")
+        with modal:
+            gui.add_markdown(f"`{prompt.name}` {prompt.why}."
+                             + (" Overwrite it?" if prompt.can_overwrite else ""))
+            if prompt.can_overwrite:
+                gui.add_button("Overwrite", color="red").on_click(answer("overwrite"))
+            gui.add_button(f"Save as {prompt.new_name}", color="green").on_click(answer("new"))
+            gui.add_button("Cancel").on_click(answer("cancel"))
+    except Exception:  # the tab closed before the dialog could open: nothing is saved
+        return None
+    return modal
 
 
 # ---- the work (loop thread) -----------------------------------------------------------------
@@ -84,24 +136,42 @@ def _is_session(path: Path) -> bool:
     return (path / "session.json").is_file()
 
 
+def _session_folders(folder: Path | None) -> list[Path]:
+    """The session folders in ``folder`` (hidden ones, such as a save under way, left out)."""
+    if folder is None or not folder.is_dir():
+        return []
+    try:
+        return [p for p in sorted(folder.iterdir())
+                if not p.name.startswith(".") and p.is_dir() and _is_session(p)]
+    except OSError:
+        return []
+
+
+def _same_folder(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve()
+    except OSError:
+        return False
+
+
+def example_folders(sessions_dir: Path, examples_dir: Path | None) -> dict[str, Path]:
+    """Name -> folder of the example sessions: those in ``examples_dir``; when that is the
+    sessions folder itself, only the :data:`SHIPPED_EXAMPLES`."""
+    shared = examples_dir is not None and _same_folder(examples_dir, sessions_dir)
+    return {p.name: p for p in _session_folders(examples_dir)
+            if not shared or p.name in SHIPPED_EXAMPLES}
+
+
 def listed_sessions(sessions_dir: Path, examples_dir: Path | None) -> dict[str, Path]:
     """Label -> folder: the shipped examples first (one click from opening the studio), then
     the user's sessions (autosaved working sessions last)."""
-    mine: dict[str, Path] = {}
-    if sessions_dir.is_dir():
-        for p in sorted(sessions_dir.iterdir()):
-            if p.is_dir() and _is_session(p):
-                mine[p.name] = p
-    examples: dict[str, Path] = {}
-    if examples_dir is not None and examples_dir.is_dir() \
-            and examples_dir.resolve() != sessions_dir.resolve():
-        for p in sorted(examples_dir.iterdir()):
-            if p.is_dir() and _is_session(p):
-                examples[EXAMPLE_PREFIX + p.name] = p
-    out = {**examples, **mine}
+    examples = example_folders(sessions_dir, examples_dir)
+    taken = {p.resolve() for p in examples.values()}
+    out = {EXAMPLE_PREFIX + name: p for name, p in examples.items()}
+    out.update({p.name: p for p in _session_folders(sessions_dir) if p.resolve() not in taken})
 
     def looks_example(label: str) -> bool:
-        return label.startswith(EXAMPLE_PREFIX) or not out[label].name.startswith("studio-")
+        return label.startswith(EXAMPLE_PREFIX) or not out[label].name.startswith(WORKING_PREFIX)
     return {label: out[label] for label in sorted(out, key=lambda n: (not looks_example(n), n))}
 
 
@@ -116,56 +186,124 @@ def refresh_session_list(studio: Studio, select: str | None = None) -> None:
     s.dirty.add(Panel.SESSIONS)
 
 
+def checked_name(name: str) -> str:
+    """The folder name for the session name typed, or ComplyError in one line saying what a name
+    may hold (spaces become '-')."""
+    expected = (f"expected up to {MAX_NAME_CHARS} letters, digits, '-', '_' or '.', not "
+                "starting with '.'")
+    text = str(name).strip()
+    if not text:
+        raise ComplyError(f"session name: empty, {expected}")
+    if len(text) > MAX_NAME_CHARS:
+        raise ComplyError(f"session name: {len(text)} characters, {expected}")
+    if "/" in text or "\\" in text:
+        raise ComplyError(f"session name {text[:40]!r}: a name, not a path ('/' or '\\'), "
+                          f"{expected}")
+    if "\x00" in text or not text.isprintable():
+        raise ComplyError(f"session name {text[:40]!r}: control characters, {expected}")
+    slug = re.sub(r"\s+", "-", text)
+    if not re.fullmatch(r"[\w.-]+", slug) or slug.startswith("."):
+        raise ComplyError(f"session name {text[:40]!r}: {expected}")
+    return slug
+
+
 def folder_for(studio: Studio, name: str) -> Path:
-    slug = re.sub(r"[^A-Za-z0-9_.-]+", "-", name).strip("-.")
-    if not slug:
-        raise ComplyError("session name: use letters, digits, '-', '_' or '.'")
-    return studio.sessions_dir / slug
+    return studio.sessions_dir / checked_name(name)
 
 
-def replace_demos(studio: Studio, demos, kept, spec=None, scene: dict | None = None) -> None:
-    """Swap in a loaded session's demonstrations (after it was read completely), in a new
-    working session folder, and learn from them at once."""
+def is_example(studio: Studio, folder: Path) -> bool:
+    """Is ``folder`` one of the shipped (read-only) examples?"""
+    return any(_same_folder(folder, p)
+               for p in example_folders(studio.sessions_dir, studio.examples_dir).values())
+
+
+def free_name(studio: Studio, name: str) -> str:
+    """``name-2``, ``name-3``, ...: the first that is neither a folder nor an example."""
+    stem = name[:MAX_NAME_CHARS - 4]
+    for i in range(2, 10_000):
+        candidate = f"{stem}-{i}"
+        folder = studio.sessions_dir / candidate
+        if not folder.exists() and not is_example(studio, folder):
+            return candidate
+    raise ComplyError(f"session name {name!r}: no free name like {stem}-2 left")
+
+
+def begin_read(studio: Studio, read, source: str, verb: str, list_label: str | None,
+               client) -> None:
+    """Start reading a session off the loop (:mod:`app.studio.session_reader`)."""
     s = studio.state
-    s.store = working_store(studio.sessions_dir, studio.world.scene_dict())
-    if scene:
-        s.store.scene = dict(scene)
-    s.store.replace_all(demos, kept)  # and copied into the new working folder
-    s.spec = None
-    s.selected_demo = s.store.demos[-1].name if s.store.demos else None
-    s.dirty |= {Panel.TEACH, Panel.LEARN}
-    if spec is not None or s.store.kept_demos():
-        try:
-            learn.learn_now(studio, None, announce=False)
-        except ComplyError:
-            s.spec = None
+    if s.reading is not None and s.reading.alive():
+        raise ComplyError(f"{source}: not read, `{s.reading.source}` is still being read; "
+                          "try again when it is done")
+    s.reading = session_reader.start(studio.submit, read, source, verb, list_label,
+                                     s.learn_settings, studio.sessions_dir,
+                                     studio.world.scene_dict(), client)
+    s.sessions_message = f"Reading `{source}`…"
+    s.dirty.add(Panel.SESSIONS)
 
 
-def apply_session(studio: Studio, session, spec, source: str) -> None:
-    scene = session.scene.get("name") if isinstance(session.scene, dict) else None
-    if scene and scene != studio.world.name and scene in scene_names():
-        world.change_scene(studio, scene, studio.world.params["friction"])
-    replace_demos(studio, session.demonstrations, session.kept, spec,
-                  scene=session.scene if isinstance(session.scene, dict) else None)
-    studio.state.sessions_message = (f"Loaded {len(session.demonstrations)} demonstrations "
-                                     f"from `{source}`.")
-    studio.state.dirty.add(Panel.SESSIONS)
+def save_as(studio: Studio, name: str, client, overwrite: bool = False, note: str = "") -> None:
+    """Save the demonstrations (and the spec) as the session ``name`` (checked)."""
+    s = studio.state
+    if not s.store.demos:
+        raise ComplyError("nothing to save: record or load demonstrations first")
+    folder = studio.sessions_dir / name
+    if is_example(studio, folder):
+        raise ComplyError(f"{name}: a shipped example is read-only; save under another name")
+    specs = {"studio": s.spec} if s.spec is not None else None
+    save_session_folder(folder, studio.world.scene_dict(), s.store.demos, specs=specs,
+                        kept=s.store.kept, meta={"saved_by": "comply studio"},
+                        overwrite=overwrite)
+    refresh_session_list(studio, select=folder.name)
+    s.sessions_message = f"Saved {len(s.store.demos)} demonstrations to `{folder}`.{note}"
+    studio.notify("Saved", f"{folder}{note}", client=client)
 
 
 # ---- handlers (run in the loop thread) ------------------------------------------------------
 def on_save(studio: Studio, intent: Intent) -> None:
-    from learner.session import save_session
-
+    """Save under the typed name; a name that exists asks first (see the module docstring)."""
     s = studio.state
     if not s.store.demos:
         raise ComplyError("nothing to save: record or load demonstrations first")
-    folder = folder_for(studio, intent.payload.name)
-    specs = {"studio": s.spec} if s.spec is not None else None
-    save_session(folder, studio.world.scene_dict(), s.store.demos, specs=specs,
-                 kept=s.store.kept, meta={"saved_by": "comply studio"})
-    refresh_session_list(studio, select=folder.name)
-    s.sessions_message = f"Saved {len(s.store.demos)} demonstrations to `{folder}`."
-    studio.notify("Saved", f"{folder}", client=intent.client)
+    name = checked_name(intent.payload.name)
+    folder = studio.sessions_dir / name
+    example = is_example(studio, folder)
+    if not example and not folder.exists():
+        try:
+            save_as(studio, name, intent.client)
+            return
+        except SessionExists:  # another studio took the name meanwhile: ask as below
+            pass
+    new_name = free_name(studio, name)
+    if intent.client is None:  # no tab to ask (a script): never overwrite
+        why = "is a shipped example" if example else "exists"
+        save_as(studio, new_name, None, note=f" (`{name}` {why}: saved as `{new_name}`)")
+        return
+    why = ("is a shipped example and is read-only" if example else "is already saved"
+           if _is_session(folder) else "is taken by something that is not a session")
+    s.save_prompt = SavePrompt(intent.client, name, new_name,
+                               can_overwrite=not example and _is_session(folder), why=why)
+    s.sessions_message = f"`{name}` exists: overwrite it, save as `{new_name}`, or cancel."
+    s.dirty.add(Panel.SESSIONS)
+
+
+def on_save_answer(studio: Studio, intent: Intent) -> None:
+    s = studio.state
+    a: SaveAnswer = intent.payload
+    prompt, s.save_prompt = s.save_prompt, None
+    s.dirty.add(Panel.SESSIONS)
+    if prompt is None or prompt.name != a.name:  # an old dialog: only the latest counts
+        return
+    if a.choice == "cancel":
+        s.sessions_message = f"Not saved (`{a.name}` is unchanged)."
+    elif a.choice == "overwrite" and prompt.can_overwrite:
+        save_as(studio, a.name, intent.client, overwrite=True, note=" (overwritten)")
+    elif a.choice == "new":
+        new_name = a.new_name if not (studio.sessions_dir / a.new_name).exists() \
+            else free_name(studio, a.name)
+        save_as(studio, new_name, intent.client)
+    else:
+        raise ComplyError(f"{a.name}: cannot {a.choice} it")
 
 
 def on_load(studio: Studio, intent: Intent) -> None:
@@ -175,11 +313,7 @@ def on_load(studio: Studio, intent: Intent) -> None:
     folder = studio.state.session_labels.get(label)
     if folder is None:
         raise ComplyError("no session selected")
-    session = load_session(folder)  # raises ComplyError on a bad folder: nothing changes
-    studio.state.selected_session = label
-    apply_session(studio, session, next(iter(session.specs.values()), None), str(folder))
-    studio.notify("Loaded", f"{label}: {len(session.demonstrations)} demonstrations",
-                  client=intent.client)
+    begin_read(studio, lambda: load_session(folder), str(folder), "Loaded", label, intent.client)
 
 
 def on_session_picked(studio: Studio, intent: Intent) -> None:
@@ -209,13 +343,52 @@ def on_export(studio: Studio, intent: Intent) -> None:
 def on_import(studio: Studio, intent: Intent) -> None:
     p: Upload = intent.payload
     name = p.filename or "upload"
-    session, spec = import_zip(p.data, label=name)  # ComplyError: nothing changes
-    if not session.demonstrations:
-        raise ComplyError(f"{name}: the session holds no demonstrations")
-    apply_session(studio, session, spec, name)
-    studio.notify("Imported", f"{name}: {len(session.demonstrations)} demonstrations",
-                  client=intent.client)
+    limit = DEFAULT_LIMITS.max_upload_bytes
+    if len(p.data) > limit:  # what upload_cap refuses before the bytes arrive, for a script too
+        raise refuse(name, f"the upload is {size_text(len(p.data))}", "max_upload_bytes")
+    data = p.data
+    begin_read(studio, lambda: import_zip(data, label=name)[0], name, "Imported", None,
+               intent.client)
 
 
-HANDLERS = {Kind.SAVE: on_save, Kind.SESSION_PICKED: on_session_picked, Kind.LOAD: on_load,
-            Kind.EXPORT: on_export, Kind.IMPORT: on_import}
+def on_upload_refused(studio: Studio, intent: Intent) -> None:
+    p: UploadRefused = intent.payload
+    raise ComplyError(f"{p.filename or 'upload'}: not imported: {p.reason}")
+
+
+def on_session_read(studio: Studio, intent: Intent) -> None:
+    """Adopt a session read off the loop: its scene, its demonstrations (already copied into
+    the new working folder) and what was learned from them."""
+    r: SessionRead = intent.payload
+    s = studio.state
+    s.reading = None
+    scene = r.scene.get("name") if isinstance(r.scene, dict) else None
+    if isinstance(scene, str) and scene != studio.world.name and scene in scene_names():
+        world.change_scene(studio, scene, studio.world.params["friction"])
+    s.store = DemoStore.adopt(r.folder, r.scene, r.demos, r.kept, r.masks)
+    s.spec, s.theta_batches = r.spec, r.theta_batches
+    s.selected_demo = r.demos[-1].name if r.demos else None
+    s.dirty |= {Panel.TEACH, Panel.LEARN, Panel.SESSIONS}
+    refresh_session_list(studio, select=r.list_label)
+    note = f" ({r.note})" if r.note else ""
+    shown = r.list_label or r.source
+    s.sessions_message = f"{r.verb} {len(r.demos)} demonstrations from `{r.source}`.{note}"
+    studio.notify(r.verb, f"{shown}: {len(r.demos)} demonstrations{note}", client=intent.client)
+
+
+def on_read_failed(studio: Studio, intent: Intent) -> None:
+    p: ReadFailed = intent.payload
+    s = studio.state
+    s.reading = None
+    s.sessions_message = f"Not read: {p.message}"
+    s.dirty.add(Panel.SESSIONS)
+    if p.bug:
+        studio.notify("Studio error", p.message, client=intent.client, error=True)
+        return
+    raise ComplyError(p.message)
+
+
+HANDLERS = {Kind.SAVE: on_save, Kind.SAVE_ANSWER: on_save_answer,
+            Kind.SESSION_PICKED: on_session_picked, Kind.LOAD: on_load, Kind.EXPORT: on_export,
+            Kind.IMPORT: on_import, Kind.UPLOAD_REFUSED: on_upload_refused,
+            Kind.SESSION_READ: on_session_read, Kind.READ_FAILED: on_read_failed}

@@ -1,0 +1,101 @@
+"""Load session and Import zip, off the loop thread: a worker reads, checks and learns, and hands
+the result back as an intent, so the physics and the picture never stall on a large file.
+
+The loop stays the only owner of the studio's state. :func:`start` (called by a handler, on the
+loop) takes what the work needs as plain values (the reader, the Learn tab's settings, the
+sessions folder, the world's scene) and starts one thread, which
+
+1. reads the session (``read()``: :func:`app.files.session_zip.import_zip` for an upload,
+   :func:`learner.session.load_session` for a folder; within :mod:`learner.limits`);
+2. refuses demonstrations implausible for a hand-guided motion (positions in mm, time in ms:
+   :func:`learner.plausibility.check_demonstrations`);
+3. finds each one's in-contact phase and learns from the kept ones with the Learn tab's settings
+   (:func:`app.studio.tabs.learn.learned`); a session that cannot be learned from is still
+   loaded, with the reason (except a unit mistake, which refuses it);
+4. copies it into a new working folder (:func:`app.studio.demo_store.claim_working_folder`), so
+   the shipped examples and the user's saved sessions are never written by what follows;
+
+and submits ``Intent(Kind.SESSION_READ, SessionRead(...))``, or ``Intent(Kind.READ_FAILED,
+ReadFailed(...))`` with the one line of a :class:`~learner.errors.ComplyError` (nothing has
+changed then). The loop adopts the result (:mod:`app.studio.tabs.sessions`). One read runs at a
+time.
+"""
+
+from __future__ import annotations
+
+import threading
+import traceback
+from pathlib import Path
+from typing import Callable
+
+from learner.errors import ComplyError, ImplausibleError
+
+from .demo_store import claim_working_folder, safe_contact_mask
+from .intents import Intent, Kind, LearnSettings, ReadFailed, SessionRead
+
+
+class SessionReading:
+    """One read under way (the loop keeps it in ``state.reading`` until its intent arrives)."""
+
+    def __init__(self, source: str, verb: str, thread: threading.Thread):
+        self.source, self.verb, self.thread = source, verb, thread
+
+    def alive(self) -> bool:
+        return self.thread.is_alive()
+
+
+def read_session(read: Callable, source: str, verb: str, list_label: str | None,
+                 settings: LearnSettings, sessions_dir: Path, world_scene: dict) -> SessionRead:
+    """Steps 1-4 of the module docstring, in the calling thread; ComplyError on a bad input."""
+    from learner.plausibility import check_demonstrations
+    from learner.session import save_session
+
+    from .tabs.learn import learned
+
+    session = read()
+    demos = list(session.demonstrations)
+    if not demos:
+        raise ComplyError(f"{source}: the session holds no demonstrations")
+    check_demonstrations(demos)
+    kept = [bool(k) for k in session.kept]
+    masks = [safe_contact_mask(d) for d in demos]
+    usable = [d for d, k, m in zip(demos, kept, masks) if k and m.any()]
+    spec, batches, note = None, (), ""
+    if not usable:
+        note = "no kept demonstration with an in-contact phase to learn from"
+    else:
+        try:
+            spec, batches = learned(usable, settings)
+        except ImplausibleError:
+            raise
+        except ComplyError as exc:
+            note = f"not learned: {exc}"
+    scene = dict(session.scene) if isinstance(session.scene, dict) and session.scene \
+        else dict(world_scene)
+    folder = claim_working_folder(sessions_dir)
+    save_session(folder, scene, demos, kept=kept, meta={"copied_from": source})
+    return SessionRead(source, verb, list_label, folder, scene, tuple(demos), tuple(kept),
+                       tuple(masks), spec, tuple(batches), note)
+
+
+def start(submit: Callable[[Intent], None], read: Callable, source: str, verb: str,
+          list_label: str | None, settings: LearnSettings, sessions_dir: Path,
+          world_scene: dict, client=None) -> SessionReading:
+    """Run :func:`read_session` in a worker thread; its result comes back through ``submit``."""
+
+    def work() -> None:
+        try:
+            result = read_session(read, source, verb, list_label, settings, sessions_dir,
+                                  world_scene)
+        except ComplyError as exc:
+            submit(Intent(Kind.READ_FAILED, ReadFailed(source, str(exc)), client))
+        except BaseException as exc:  # a bug (or out of memory): say so, keep serving
+            traceback.print_exc()
+            submit(Intent(Kind.READ_FAILED,
+                          ReadFailed(source, f"{type(exc).__name__}: {exc}", bug=True), client))
+        else:
+            submit(Intent(Kind.SESSION_READ, result, client))
+
+    thread = threading.Thread(target=work, name="comply-session-reader", daemon=True)
+    thread.start()
+    return SessionReading(source, verb, thread)
