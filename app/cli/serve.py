@@ -13,7 +13,9 @@ def register(subparsers) -> None:
     p.add_argument("--scene", default=None,
                    help="scene to open (default: funnel; see `comply scenes`)")
     p.add_argument("--host", default="127.0.0.1",
-                   help="interface to listen on (default 127.0.0.1: this machine only)")
+                   help="interface to listen on (default 127.0.0.1: this machine only); any "
+                        "other host needs the per-run secret in the printed URL "
+                        "(docs/security.md)")
     p.add_argument("--port", type=int, default=8080,
                    help="port (default 8080; a busy port moves to the next free one; 0: any)")
     p.add_argument("--sessions", default="sessions",
@@ -31,6 +33,9 @@ def run(args: argparse.Namespace) -> int:
     scene_info(scene)  # an unknown scene: one line, exit 2
     studio = Studio(scene=scene, host=args.host, port=args.port, sessions_dir=args.sessions)
     print(f"Comply studio: {studio.url}  (Ctrl-C to stop)", flush=True)
+    if studio.share_url is not None and studio.share_url != studio.url:
+        print(f"  from other machines: {studio.share_url}  (the URL holds this run's secret: "
+              "share it only with whom may drive the studio)", flush=True)
     try:
         while True:
             time.sleep(1.0)

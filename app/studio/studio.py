@@ -12,6 +12,10 @@ panels the handlers marked, and draws a frame every :data:`FRAME_S` (40 frames/s
 
 Several tabs may be open; the hand gizmo is shared and the first tab that grabs it drives the
 spring until it lets go or disconnects (:class:`app.studio.hand.Hand`).
+
+The server answers only its own page (:mod:`app.studio.guard`: the WebSocket's Origin, and a
+per-run secret in the URL beyond loopback) and caps uploads before viser buffers them
+(:mod:`app.studio.upload_cap`).
 """
 
 from __future__ import annotations
@@ -28,14 +32,16 @@ import viser
 
 from app.palette import CYAN
 from learner.errors import ComplyError
+from learner.limits import DEFAULT_LIMITS
 
-from . import hand
+from . import guard, hand
 from .demo_store import working_store
 from .draw.mujoco_geoms import MjDrawing
 from .draw.overlays import build_overlays
-from .intents import Intent, Kind, UnknownIntent
+from .intents import Intent, Kind, UnknownIntent, UploadRefused
 from .state import Panel, StudioState
 from .tabs import learn, replay, sessions, teach, world
+from .upload_cap import cap_uploads
 from .world_link import DEFAULT_SCENE, WorldLink, make_world, scene_names
 
 TICK_S = 1.0 / 200.0  # loop period [s]: intents are handled and physics stepped at 200 Hz
@@ -87,7 +93,13 @@ class Studio:
         self.examples_dir = examples_dir
         self.intents: queue.Queue[Intent] = queue.Queue()
         self.handlers = handler_table()
-        self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
+        self.access = guard.Access.for_host(host)
+        self.refusals = guard.RefusalLog()
+        self.server = guard.guarded_server(
+            self.access, lambda: viser.ViserServer(host=host, port=port, verbose=verbose),
+            self.refusals)
+        self.upload_cap = cap_uploads(self.server, DEFAULT_LIMITS.max_upload_bytes,
+                                      self._upload_refused)
         self.server.gui.configure_theme(show_share_button=False, control_width="large",
                                         dark_mode=False, show_logo=False)
         self.server.scene.set_up_direction("+z")
@@ -140,6 +152,11 @@ class Studio:
         learn.wire(self.gui.learn, self.submit)
         replay.wire(self.gui.replay, self.submit, self.start_gizmo)
         sessions.wire(self.gui.sessions, self.submit)
+
+    def _upload_refused(self, client_id: int, filename: str, size: int, reason: str) -> None:
+        """viser's event loop: an upload was refused before it was buffered (upload_cap)."""
+        self.submit(Intent(Kind.UPLOAD_REFUSED, UploadRefused(filename, size, reason),
+                           self.server.get_clients().get(client_id)))
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
         cam = self.world.camera()
@@ -325,9 +342,22 @@ class Studio:
 
     @property
     def url(self) -> str:
+        """The page's URL on this machine (with the secret beyond loopback)."""
         host = self.server.get_host()
-        host = "127.0.0.1" if host in ("0.0.0.0", "") else host
-        return f"http://{host}:{self.server.get_port()}"
+        host = "127.0.0.1" if host.strip("[]") in guard.WILDCARD_HOSTS else host
+        return self.access.page_url(host, self.server.get_port())
+
+    @property
+    def share_url(self) -> str | None:
+        """The URL another machine opens (None on loopback): the host named with ``--host``,
+        or for a wildcard this machine's name."""
+        if self.access.secret is None:
+            return None
+        host = self.server.get_host()
+        if host.strip("[]") in guard.WILDCARD_HOSTS:
+            import socket
+            host = socket.gethostname()
+        return self.access.page_url(host, self.server.get_port())
 
     def stop(self) -> None:
         self._stop.set()
