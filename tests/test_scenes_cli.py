@@ -55,8 +55,36 @@ def test_replay_json_reports_success_inside_and_failure_of_the_stiff_baseline(ta
         assert key in res
     assert res["success"] and res["goal_distance"] < info.tolerance
     assert np.linalg.norm(np.array(res["final_position"]) - info.goal) < info.tolerance
-    r = run_comply(*args, "--baseline", "stiff")
-    assert r.returncode == 0 and not json.loads(r.stdout)["success"]
+    r = run_comply(*args, "--baseline", "stiff")  # a failed replay exits 1, and still reports
+    assert r.returncode == 1 and not json.loads(r.stdout)["success"], r.stderr
+    assert r.stderr == ""
+
+
+def test_replay_exits_1_when_the_replay_fails_and_says_so_in_its_help(taught):
+    _, spec = taught
+    start = SCENES["funnel"].opening_center + [0.03, 0.0, 0.03]
+    r = run_comply("replay", spec, "--scene", "funnel", "--start", *map(str, start),
+                   "--baseline", "stiff")
+    assert r.returncode == 1 and r.stdout.startswith("FAILED:"), (r.stdout, r.stderr)
+    help_text = " ".join(run_comply("replay", "--help").stdout.split())
+    assert "0 the replay reached the goal, 1 it did not" in help_text
+    assert "2 bad input" in help_text
+
+
+@pytest.mark.parametrize("change, key", [({"k": None}, "k"), ({"speed": -1.0}, "speed"),
+                                         ({"n_compliant_axes": 1.7}, "n_compliant_axes"),
+                                         ({"stiffness": [[1, 2, 0], [0, 1, 0], [0, 0, 1]]},
+                                          "stiffness")])
+def test_replay_validates_the_spec_before_running_exit_2(taught, tmp_path, change, key):
+    _, spec = taught
+    data = json.loads(spec.read_text())
+    data.update(change)
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(data))
+    r = run_comply("replay", bad, "--scene", "funnel", "--start", "0.58", "0.02", "0.20")
+    assert r.returncode == 2 and r.stdout == "", (r.stdout, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(bad) in lines[0] and key in lines[0], lines
 
 
 @pytest.mark.parametrize("start, message", [(("2.0", "0", "0.2"), "reach"),

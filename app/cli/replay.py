@@ -3,6 +3,10 @@
 Runs the learned spec (the JSON that ``comply learn --json`` prints or ``--out`` writes) with the
 Cartesian impedance controller of Eq. 8 from a start (the tool tip, world frame, metres), or the
 stiff position-control baseline, and reports whether the tool tip reached the scene's goal.
+
+Exit status: 0 when the replay reached the goal, 1 when it did not (the result is still printed,
+as JSON with ``--json``), 2 on bad input (a spec that does not validate, a start out of reach, an
+unknown scene...: one line on stderr).
 """
 
 from __future__ import annotations
@@ -14,7 +18,10 @@ import sys
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("replay", help="reproduce a learned spec in a simulated scene",
-                       description=__doc__)
+                       description=__doc__.split("\n\nExit status")[0],
+                       epilog="exit status: 0 the replay reached the goal, 1 it did not (the "
+                              "result is printed all the same, --json included), 2 bad input "
+                              "(one line on stderr)")
     p.add_argument("spec", metavar="SPEC", help="spec JSON file")
     p.add_argument("--scene", required=True, help="scene name (see `comply scenes`)")
     p.add_argument("--start", type=float, nargs=3, required=True, metavar=("X", "Y", "Z"),
@@ -32,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
     from scenes.replay import run_replay
     from scenes.world import build_world
 
-    spec = load_spec(args.spec)
+    spec = load_spec(args.spec).validate(args.spec)  # (load_spec validates too: the contract)
     world = build_world(args.scene, args.friction, args.tilt_deg)
     result = run_replay(world, spec, args.start, baseline=args.baseline)
     if args.json:
@@ -44,4 +51,4 @@ def run(args: argparse.Namespace) -> int:
               f"(tolerance {1000 * world.scene.tolerance:.0f} mm), max contact force "
               f"{result.max_contact_force:.1f} N, {result.duration:.2f} s "
               f"({result.controller})")
-    return 0
+    return 0 if result.success else 1
