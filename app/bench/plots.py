@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from app.files.figure import save_png
+
 from .config import PAPER
 
 COLORS = {"valley-direct": "tab:blue", "valley-indirect": "tab:red", "funnel": "tab:green",
@@ -24,8 +26,10 @@ def _plt():
 def _save(fig, path) -> Path:
     path = Path(path)
     fig.tight_layout()
-    fig.savefig(path)
-    _plt().close(fig)
+    try:
+        save_png(fig, path)  # through the one atomic writer
+    finally:
+        _plt().close(fig)
     return path
 
 

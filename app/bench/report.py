@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from learner.files import atomic_write
+
 from .tables import (SECTIONS, Table, batch_size_rows, friction_rows, headline_rows, noise_rows,
                      reproduction_rows, seeds_rows, speed_rows, table1_rows, theta_rows)
 
@@ -94,7 +96,7 @@ def write(results: dict, out: Path) -> None:
                        "comply_version": __version__, "mujoco": mujoco.__version__,
                        "python": platform.python_version(), "cpu_count": os.cpu_count(),
                        "command": results.get("command", "comply bench")}
-    (out / "results.json").write_text(json.dumps(_jsonable(results), indent=1))
+    atomic_write(out / "results.json", json.dumps(_jsonable(results), indent=1).encode())
     cfg = results["config"]
     parts = [f"# comply bench: the paper's claims in simulation ({cfg['name']} run)", "",
              f"Made by `{results['meta']['command']}` on {results['meta']['date_utc']} "
@@ -121,7 +123,7 @@ def write(results: dict, out: Path) -> None:
             fig = {"direction_error": "table1", "theta": "theta"}.get(key, key)
             if fig in results["figures"]:
                 parts += [f"![{key}]({results['figures'][fig]})", ""]
-    (out / "report.md").write_text("\n".join(parts))
+    atomic_write(out / "report.md", "\n".join(parts).encode())
 
 
 def write_rerun(folder, repro: dict, specs: dict, demos: dict) -> list[str]:

@@ -15,12 +15,14 @@ Rerun wants quaternions as x, y, z, w; :mod:`scenes.frames` converts them.
 from __future__ import annotations
 
 import re
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import rerun as rr
 
 from app.palette import GREEN, GREY, ORANGE, RED
+from learner.files import atomic_write
 from learner.single import backward_velocity
 from learner.stiffness import right_handed
 from scenes.frames import mat_to_quat_wxyz, wxyz_to_xyzw
@@ -68,13 +70,23 @@ def _log_spec(rec: rr.RecordingStream, spec, origin: np.ndarray) -> None:
 
 def write_rrd(path: str | Path, demos, contacts=None, replays=(), spec=None,
               origin=(0.0, 0.0, 0.0)) -> Path:
-    """Write the recording to ``path``.
+    """Write the recording to ``path`` (rerun writes a temporary file as it logs; it is then
+    written to ``path`` by the one atomic writer).
 
     ``contacts``: per-demo (N,) bool masks or None; ``replays``: iterable of (x (M, 3), success).
     """
     path = Path(path)
-    rec = rr.RecordingStream("comply")
-    rec.save(str(path))
+    with tempfile.TemporaryDirectory(prefix="comply-rrd-") as tmp:
+        rec = rr.RecordingStream("comply")
+        rec.save(str(Path(tmp) / "recording.rrd"))  # rerun writes as it goes: a temporary file,
+        _log_all(rec, demos, contacts, replays, spec, origin)
+        rec.flush()
+        rec.disconnect()
+        atomic_write(path, (Path(tmp) / "recording.rrd").read_bytes())  # then the one writer
+    return path
+
+
+def _log_all(rec, demos, contacts, replays, spec, origin) -> None:
     contacts = list(contacts) if contacts is not None else [None] * len(demos)
     for demo, contact in zip(demos, contacts):
         _log_demo(rec, demo, contact)
@@ -85,6 +97,3 @@ def write_rrd(path: str | Path, demos, contacts=None, replays=(), spec=None,
                     static=True)
     if spec is not None:
         _log_spec(rec, spec, np.asarray(origin, dtype=float))
-    rec.flush()
-    rec.disconnect()
-    return path

@@ -9,6 +9,8 @@ import numpy as np
 
 from learner.calibration import Calibration
 
+from .figure import save_png
+
 
 def _pyplot():
     import matplotlib
@@ -41,5 +43,7 @@ def theta_histogram(cal: Calibration, path: str | Path, title: str = "θ over ba
     ax.set_title(f"{title} (batches of {cal.batch_size})")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    try:
+        save_png(fig, path)
+    finally:
+        plt.close(fig)
