@@ -1,0 +1,418 @@
+"""The generated malformed inputs of the fuzz tests: CSV, NPZ, session folders and zips.
+
+Every input is made from a valid one (which learns) by one seeded mutation that is malformed by
+construction: truncations, bit flips, odd encodings, wrong JSON types, huge declared shapes,
+unsafe or nested archives, wrong units. ``tests/test_learner_fuzz.py`` feeds them to
+``comply learn``, ``tests/test_studio_fuzz.py`` to the studio's Import zip.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import shutil
+import struct
+import zipfile
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from learner import Demonstration, learn
+from learner.io import write_csv, write_npz
+from learner.session import save_session
+from learner.synthetic import funnel_demo, valley_demo
+from zipcraft import Member, npy_header, npz_bomb, raw_zip, set_flags
+
+SEED = 2016
+WRONG = [None, True, False, 1.7, -1, 0, 10**30, "x", "", [], {}, [1], {"a": 1}]
+
+
+def _demos(rng, n=3):
+    demos = []
+    for i in range(n):
+        d = valley_demo(rng, side=1 if i % 2 else -1, name=f"v{i}")
+        demos.append(Demonstration(d.t, d.x, d.f, d.channels["contact_truth"].astype(bool),
+                                   {"spring_force": d.f * 1.5}, d.name, {"scene": "valley"}))
+    return demos
+
+
+class Cases:
+    """Named generated inputs: ``add(name, maker)``; ``maker(folder) -> Path``."""
+
+    def __init__(self, base: Path):
+        self.base = base
+        self.items: list[tuple[str, Callable[[Path], Path]]] = []
+
+    def add(self, name: str, maker: Callable[[Path], Path]) -> None:
+        self.items.append((name, maker))
+
+
+def _write(folder: Path, name: str, data: bytes | str) -> Path:
+    p = folder / name
+    p.write_bytes(data.encode() if isinstance(data, str) else data)
+    return p
+
+
+def _zip_folder(src: Path, prefix: str = "session/") -> bytes:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+        for p in sorted(src.rglob("*")):
+            if p.is_file():
+                zf.write(p, prefix + p.relative_to(src).as_posix())
+    return buf.getvalue()
+
+
+def _flip_high_bit(data: bytes, rng) -> bytes:
+    """``data`` (ASCII text) with the high bit of one byte set: never valid UTF-8."""
+    raw = bytearray(data)
+    raw[int(rng.integers(0, len(raw)))] |= 0x80
+    return bytes(raw)
+
+
+def _member_spans(data: bytes) -> list[tuple[str, int, int]]:
+    """(name, start, stop) of each member's stored bytes in a zip."""
+    spans = []
+    with zipfile.ZipFile(io.BytesIO(data)) as zf:
+        for info in zf.infolist():
+            off = info.header_offset
+            n, e = struct.unpack("<HH", data[off + 26:off + 30])
+            start = off + 30 + n + e
+            spans.append((info.filename, start, start + info.compress_size))
+    return spans
+
+
+# ----------------------------------------------------------------------------------- generators
+
+
+def csv_cases(cases: Cases, rng, good_csv: str) -> None:
+    lines = good_csv.splitlines(keepends=True)
+    header = lines[0].rstrip("\n").split(",")
+    ncol = len(header)
+    body = lines[1:]
+    for k in range(12):  # cut inside a row, before its last comma: too few values
+        r = int(rng.integers(len(body) // 2, len(body)))
+        row = body[r]
+        cut = int(rng.integers(1, row.rindex(",")))
+        cases.add(f"csv-truncated-{k}", lambda f, r=r, cut=cut: _write(
+            f, "cut.csv", lines[0] + "".join(body[:r]) + body[r][:cut]))
+    for k in range(12):  # a high bit set: never UTF-8 among ASCII
+        data = _flip_high_bit(good_csv.encode(), rng)
+        cases.add(f"csv-bitflip-{k}", lambda f, data=data: _write(f, "flip.csv", data))
+    for k, bad in enumerate(["@", "true", "nan", "inf", "-inf", "1e400", "", "0x1p3", "1,5",
+                             "--1", "1..2", "\x00", "'1'", "1 2", "∞", "五"]):
+        r, c = int(rng.integers(1, len(body))), int(rng.integers(0, ncol))
+        if header[c] == "contact":  # "true" would be a valid contact
+            c = 0
+        cells = body[r].rstrip("\n").split(",")
+        cells[c] = bad
+        text = lines[0] + "".join(body[:r]) + ",".join(cells) + "\n" + "".join(body[r + 1:])
+        cases.add(f"csv-cell-{k}", lambda f, text=text: _write(f, "cell.csv", text))
+    for k, enc in enumerate(["utf-16", "utf-32", "utf-16-be"]):
+        cases.add(f"csv-encoding-{enc}", lambda f, enc=enc: _write(f, "enc.csv",
+                                                                    good_csv.encode(enc)))
+    cases.add("csv-latin1-header", lambda f: _write(f, "l1.csv", ("# café\n" + good_csv)
+                                                    .encode("latin-1")))
+    structural = {
+        "missing-column": good_csv.replace("fz", "fq", 1),
+        "duplicate-column": good_csv.replace("fy", "fx", 1),
+        "header-only": lines[0],
+        "blank": "\n\n# nothing\n\n",
+        "empty": "",
+        "extra-value": lines[0] + body[0].rstrip("\n") + ",7\n" + "".join(body[1:]),
+        "time-backwards": lines[0] + "".join(body[:5]) + body[3] + "".join(body[6:]),
+        "contact-maybe": good_csv.replace(",1,", ",maybe,", 1),
+        "unbalanced-quote": lines[0] + '"' + "".join(body),
+        "long-line": lines[0] + "0," * 40_000 + "\n",
+        "too-many-columns": ",".join(header + [f"c{i}" for i in range(300)]) + "\n",
+        "no-contact-phase": "t,x,y,z,fx,fy,fz\n" + "".join(
+            f"{i * 0.01},{0.4 + 0.001 * i},0,0.1,0,0,-0.1\n" for i in range(80)),
+        "one-sample": lines[0] + body[0],
+        "binary": "\x89PNG\r\n\x1a\n\x00\x00IHDR",
+    }
+    for name, text in structural.items():
+        cases.add(f"csv-{name}", lambda f, text=text: _write(f, "s.csv", text))
+    arr = np.genfromtxt(io.StringIO(good_csv), delimiter=",", names=True)
+    for name, scale in (("mm", {"x": 1000}), ("ms", {"t": 1000}), ("um", {"x": 1e6}),
+                        ("us", {"t": 1e6})):
+        cols = {h: arr[h] * scale.get(h if h == "t" else "x" if h in "xyz" else "", 1)
+                for h in arr.dtype.names}
+        text = ",".join(arr.dtype.names) + "\n" + "\n".join(
+            ",".join(repr(float(cols[h][i])) for h in arr.dtype.names)
+            for i in range(len(arr))) + "\n"
+        cases.add(f"csv-units-{name}", lambda f, text=text: _write(f, "u.csv", text))
+    cases.add("csv-fifo", lambda f: (os.mkfifo(f / "p.csv"), f / "p.csv")[1])
+    cases.add("csv-dev-zero", lambda f: ((f / "z.csv").symlink_to("/dev/zero"), f / "z.csv")[1])
+    cases.add("csv-folder", lambda f: ((f / "d.csv").mkdir(), f / "d.csv")[1])
+    cases.add("csv-dangling-link", lambda f: ((f / "g.csv").symlink_to(f / "nowhere"),
+                                              f / "g.csv")[1])
+
+
+def npz_cases(cases: Cases, rng, good_npz: bytes, good_stored: bytes, arrays: dict) -> None:
+    for k in range(12):
+        cut = int(rng.integers(0, len(good_npz) - 1))
+        cases.add(f"npz-truncated-{k}", lambda f, cut=cut: _write(f, "t.npz", good_npz[:cut]))
+    for k, src in enumerate([good_npz] * 8 + [good_stored] * 8):
+        spans = [s for s in _member_spans(src) if s[2] > s[1]]
+        name, start, stop = spans[int(rng.integers(0, len(spans)))]
+        raw = bytearray(src)
+        i = int(rng.integers(start, stop))
+        raw[i] ^= 1 << int(rng.integers(0, 8))
+        cases.add(f"npz-bitflip-{k}", lambda f, raw=bytes(raw): _write(f, "b.npz", raw))
+
+    def with_member(name: str, data: bytes, drop: tuple[str, ...] = ()) -> bytes:
+        buf = io.BytesIO()
+        with zipfile.ZipFile(buf, "w") as zf:
+            for key, arr in arrays.items():
+                if f"{key}.npy" != name and key not in drop:
+                    with zf.open(f"{key}.npy", "w") as fp:
+                        np.lib.format.write_array(fp, arr, allow_pickle=False)
+            zf.writestr(name, data)
+        return buf.getvalue()
+
+    shapes = [(10**k, 3) for k in range(7, 16, 2)] + [(3, 10**12), (206, 10**12), (60, 10**9),
+                                                      (60, 3, 10**8), (2**62, 2**62)]
+    for shape in shapes:
+        cases.add(f"npz-shape-{'x'.join(map(str, shape))}", lambda f, shape=shape: _write(
+            f, "s.npz", with_member("x.npy", npy_header(shape))))
+    dtypes = ["<U10", "|O", "<c16", "V24", "|S8", "<M8[s]", "<m8[s]"]
+    for descr in dtypes:
+        head = npy_header((60, 3), descr.replace("|O", "<f8"))
+        if descr == "|O":
+            head = head.replace(b"'<f8'", b"'|O' ")
+        n_item = np.dtype(descr).itemsize
+        cases.add(f"npz-dtype-{descr}", lambda f, head=head, n=n_item: _write(
+            f, "d.npz", with_member("x.npy", head + bytes(60 * 3 * n))))
+    cases.add("npz-structured", lambda f: _write(f, "st.npz", with_member("x.npy", npy_header(
+        (60,), [("a", "<f8"), ("b", "<f8"), ("c", "<f8")]) + bytes(60 * 24))))
+    cases.add("npz-dtype-junk", lambda f: _write(f, "j.npz", with_member("x.npy", npy_header(
+        (60, 3)).replace(b"<f8", b"<q9"))))
+    cases.add("npz-negative-shape", lambda f: _write(f, "n.npz", with_member(
+        "x.npy", npy_header((60, 3)).replace(b"(60, 3)", b"(-60, 3)"))))
+    cases.add("npz-version-3", lambda f: _write(f, "v.npz", with_member(
+        "x.npy", b"\x93NUMPY\x03\x00" + npy_header((60, 3))[8:])))
+    cases.add("npz-nested-npz-as-member", lambda f: _write(f, "nn.npz", with_member(
+        "x.npy", good_npz)))
+    cases.add("npz-text-member", lambda f: _write(f, "tx.npz", with_member("notes.txt", b"hi")))
+    cases.add("npz-folder-member", lambda f: _write(f, "fm.npz", with_member("sub/", b"")))
+    for key in ("t", "x", "f"):
+        cases.add(f"npz-missing-{key}", lambda f, key=key: _write(
+            f, "m.npz", with_member("__name__.npy", _npy(np.array("n")), drop=(key,))))
+    cases.add("npz-short-x", lambda f: _write(f, "sx.npz", with_member(
+        "x.npy", _npy(arrays["x"][:-3]))))
+    cases.add("npz-scalar-t", lambda f: _write(f, "st.npz", with_member("t.npy",
+                                                                       _npy(np.array(1.0)))))
+    cases.add("npz-nan-f", lambda f: _write(f, "nf.npz", with_member(
+        "f.npy", _npy(np.where(np.arange(arrays["f"].size).reshape(-1, 3) == 40, np.nan,
+                               arrays["f"])))))
+    cases.add("npz-meta-list", lambda f: _write(f, "ml.npz", with_member(
+        "__meta__.npy", _npy(np.array("[1, 2]")))))
+    cases.add("npz-meta-deep", lambda f: _write(f, "md.npz", with_member(
+        "__meta__.npy", _npy(np.array("[" * 50_000 + "]" * 50_000)))))
+    cases.add("npz-encrypted", lambda f: _write(f, "e.npz", set_flags(good_stored, 0x1)))
+    cases.add("npz-method-99", lambda f: _write(f, "c.npz", set_flags(good_stored, 0, 99)))
+    cases.add("npz-method-bzip2-lie", lambda f: _write(f, "bz.npz", set_flags(good_npz, 0, 12)))
+    cases.add("npz-bomb", lambda f: _write(f, "bomb.npz", npz_bomb(2_000_000_000)))
+    cases.add("npz-bomb-forged", lambda f: _write(f, "bf.npz", npz_bomb(2_000_000_000, False)))
+    cases.add("npz-many-members", lambda f: _write(f, "mm.npz", raw_zip(
+        [Member(f"a{i}.npy", b"") for i in range(300)])))
+    cases.add("npz-csv-inside", lambda f: _write(f, "c.npz", "t,x,y,z,fx,fy,fz\n0,0,0,0,0,0,0\n"))
+    cases.add("npz-random", lambda f: _write(f, "r.npz", b"PK\x03\x04" + rng.bytes(2000)))
+    cases.add("npz-empty", lambda f: _write(f, "e.npz", b""))
+    cases.add("npz-fifo", lambda f: (os.mkfifo(f / "p.npz"), f / "p.npz")[1])
+    cases.add("npz-dev-null", lambda f: ((f / "n.npz").symlink_to("/dev/null"), f / "n.npz")[1])
+    cases.add("npz-mm", lambda f: _write(f, "mm.npz", with_member("x.npy",
+                                                                  _npy(arrays["x"] * 1000))))
+    cases.add("npz-ms", lambda f: _write(f, "ms.npz", with_member("t.npy",
+                                                                  _npy(arrays["t"] * 1000))))
+
+
+def _npy(arr: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, arr, allow_pickle=False)
+    return buf.getvalue()
+
+
+_SESSION_FIELDS = {
+    "format": [v for v in WRONG if v != "comply-session"] + ["comply-spec"],
+    "format_version": [None, True, 1.7, "1", [], {}, 0, -1, 2, 10**30],
+    "demonstrations": [None, True, 1, "x", {}, [], [1], ["demos/000-v0.npz"], [None]],
+    "specs": [None, True, 1, "x", [], [1], {"a": 1}, {"a": None}, {"a": "../../x.json"}],
+    "scene": [None, True, 1, "x", [], [1]],
+    "meta": [None, True, 1, "x", [], [1]],
+}
+_ENTRY_FIELDS = {
+    "file": [None, True, 1, 1.5, [], {}, "", "../x.npz", "/etc/passwd", "demos/missing.npz",
+             "demos/\x00.npz", "demos", "session.json", "x" * 5000],
+    "kept": [None, "yes", "false", 1, 0, [], {}],
+    "name": [1, True, [], {}, 1.5],
+}
+
+
+def session_cases(cases: Cases, rng, good: Path, spec_json: dict) -> None:
+    index = json.loads((good / "session.json").read_text())
+
+    def mutated(mutate) -> Callable[[Path], Path]:
+        def make(f: Path) -> Path:
+            folder = f / "sess"
+            shutil.copytree(good, folder)
+            data = json.loads(json.dumps(index))
+            out = mutate(data, folder)
+            if out is not None:
+                (folder / "session.json").write_bytes(out)
+            else:
+                (folder / "session.json").write_text(json.dumps(data))
+            return folder
+        return make
+
+    def pick(pool):
+        return [pool[i] for i in rng.choice(len(pool), size=min(4, len(pool)), replace=False)]
+
+    for key, pool in _SESSION_FIELDS.items():
+        for v in pick(pool):
+            cases.add(f"session-{key}={json.dumps(v)[:20]}",
+                      mutated(lambda d, fo, key=key, v=v: d.__setitem__(key, v)))
+    for key, pool in _ENTRY_FIELDS.items():
+        for v in pick(pool):
+            j = int(rng.integers(0, len(index["demonstrations"])))
+            cases.add(f"session-demo{j}.{key}={json.dumps(v)[:20]}",
+                      mutated(lambda d, fo, key=key, v=v, j=j:
+                              d["demonstrations"][j].__setitem__(key, v)))
+    text = (good / "session.json").read_bytes()
+    for k in range(6):
+        cut = int(rng.integers(0, len(text) - 3))
+        cases.add(f"session-truncated-{k}", mutated(lambda d, fo, cut=cut: text[:cut]))
+    for k in range(4):
+        cases.add(f"session-bitflip-{k}",
+                  mutated(lambda d, fo, b=_flip_high_bit(text, rng): b))
+    cases.add("session-utf16", mutated(lambda d, fo: json.dumps(d).encode("utf-16")))
+    cases.add("session-deep", mutated(lambda d, fo: b"[" * 100_000 + b"]" * 100_000))
+    cases.add("session-huge-number", mutated(lambda d, fo: json.dumps(d).replace(
+        '"format_version": 1', '"format_version": 1e999').encode()))
+    cases.add("session-not-object", mutated(lambda d, fo: b"[1, 2, 3]"))
+
+    def demo_file(content: bytes | None = None, how: str = "") -> Callable:
+        def mutate(d, fo):
+            p = fo / d["demonstrations"][0]["file"]
+            p.unlink()
+            if how == "dir":
+                p.mkdir()
+            elif how == "fifo":
+                os.mkfifo(p)
+            elif how == "zero":
+                p.symlink_to("/dev/zero")
+            elif how == "outside":
+                p.symlink_to(good.parent / "outside.npz")
+            else:
+                p.write_bytes(content or b"")
+        return mutate
+
+    good_npz = (good / index["demonstrations"][0]["file"]).read_bytes()
+    for name, mut in {"garbage": demo_file(b"garbage"), "empty": demo_file(b""),
+                      "truncated": demo_file(good_npz[: len(good_npz) // 2]),
+                      "dir": demo_file(how="dir"), "fifo": demo_file(how="fifo"),
+                      "dev-zero": demo_file(how="zero"), "outside": demo_file(how="outside"),
+                      "bomb": demo_file(npz_bomb(2_000_000_000, False))}.items():
+        cases.add(f"session-demo-{name}", mutated(mut))
+
+    def spec_mut(change: dict) -> Callable:
+        def mutate(d, fo):
+            data = dict(spec_json, **change)
+            (fo / "specs" / "learned.json").write_text(json.dumps(data))
+        return mutate
+
+    for name, change in {"segmentation-list": {"segmentation": [1]}, "k-nan": {"k": float("nan")},
+                         "speed-true": {"speed": True}, "axes-1.7": {"n_compliant_axes": 1.7},
+                         "K-asym": {"stiffness": [[1, 2, 3], [0, 1, 0], [0, 0, 1]]},
+                         "k-1e300": {"k": 1e300}, "speed-36": {"speed": 36.0}}.items():
+        cases.add(f"session-spec-{name}", mutated(spec_mut(change)))
+    cases.add("session-plain-folder-garbage", lambda f: (
+        (f / "plain").mkdir(), _write(f / "plain", "a.csv", "nonsense"), f / "plain")[2])
+    cases.add("session-empty-folder", lambda f: ((f / "e").mkdir(), f / "e")[1])
+
+
+def zip_cases(cases: Cases, rng, good_zip: bytes, good_folder: Path) -> None:
+    for k in range(8):
+        cut = int(rng.integers(0, len(good_zip) - 1))
+        cases.add(f"zip-truncated-{k}", lambda f, cut=cut: _write(f, "t.zip", good_zip[:cut]))
+    spans = [s for s in _member_spans(good_zip) if s[2] > s[1]]
+    for k in range(8):
+        name, start, stop = spans[int(rng.integers(0, len(spans)))]
+        raw = bytearray(good_zip)
+        i = int(rng.integers(start, stop))
+        raw[i] ^= 1 << int(rng.integers(0, 8))
+        cases.add(f"zip-bitflip-{k}", lambda f, raw=bytes(raw): _write(f, "b.zip", raw))
+    inner = good_zip
+    for depth in (1, 2, 3):
+        buf = io.BytesIO()
+        with zipfile.ZipFile(buf, "w") as zf:
+            zf.writestr(f"inner{depth}.zip", inner)
+        inner = buf.getvalue()
+        cases.add(f"zip-nested-{depth}", lambda f, data=inner: _write(f, "n.zip", data))
+    bomb_zip = raw_zip([Member("session/session.json",
+                               (good_folder / "session.json").read_bytes()),
+                        Member("session/demos/000-v0.npz", npz_bomb(2_000_000_000, False))])
+    cases.add("zip-with-npz-bomb", lambda f: _write(f, "bz.zip", bomb_zip))
+    cases.add("zip-npz-bomb-deflated-twice", lambda f: _write(f, "b2.zip", _deflated(bomb_zip)))
+    for k, name in enumerate(["/abs/session.json", "../session.json", "a/../../x", "..\\x",
+                              "C:\\x", "a/\x00b"]):
+        cases.add(f"zip-unsafe-{k}", lambda f, name=name: _write(f, "u.zip", raw_zip(
+            [Member("session/session.json", b"{}"), Member(name, b"x")])))
+    cases.add("zip-symlink", lambda f: _write(f, "l.zip", raw_zip(
+        [Member("session/session.json", b"/etc/passwd", mode=0o120777)])))
+    cases.add("zip-encrypted", lambda f: _write(f, "e.zip", set_flags(good_zip, 0x1)))
+    cases.add("zip-method-99", lambda f: _write(f, "c.zip", set_flags(good_zip, 0, 99)))
+    cases.add("zip-many-members", lambda f: _write(f, "m.zip", raw_zip(
+        [Member(f"f{i}", b"") for i in range(5001)])))
+    cases.add("zip-forged-size", lambda f: _write(f, "fs.zip", raw_zip(
+        [Member("session/session.json", _deflate(b" " * 10_000_000), 8, crc=0, file_size=10)])))
+    cases.add("zip-empty-archive", lambda f: _write(f, "ea.zip", raw_zip([])))
+    cases.add("zip-session-json-folder", lambda f: _write(f, "sf.zip", raw_zip(
+        [Member("session/session.json/", b"", mode=0o040755)])))
+    cases.add("zip-bad-index", lambda f: _write(f, "bi.zip", raw_zip(
+        [Member("session.json", json.dumps({"format": "comply-session", "format_version": "one"})
+                .encode())])))
+    cases.add("zip-csv-inside", lambda f: _write(f, "c.zip", "t,x,y,z,fx,fy,fz\n"))
+    cases.add("zip-empty-file", lambda f: _write(f, "e.zip", b""))
+    cases.add("zip-random", lambda f: _write(f, "r.zip", rng.bytes(3000)))
+    cases.add("zip-fifo", lambda f: (os.mkfifo(f / "p.zip"), f / "p.zip")[1])
+
+
+def _deflate(data: bytes) -> bytes:
+    import zlib
+
+    co = zlib.compressobj(9, zlib.DEFLATED, -15)
+    return co.compress(data) + co.flush()
+
+
+def _deflated(data: bytes) -> bytes:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+        zf.writestr("export.zip", data)
+    return buf.getvalue()
+
+
+def make_corpus(base: Path) -> list[tuple[str, Callable[[Path], Path]]]:
+    """Write the valid inputs into ``base`` (``good.csv``, ``good.npz``, ``good-session/``,
+    ``good.zip``, which all learn) and return the generated malformed cases, each
+    ``(name, maker)`` with ``maker(folder) -> Path`` writing one input into an empty folder."""
+    rng = np.random.default_rng(SEED)
+    demos = _demos(rng) + [funnel_demo(rng, name="f")]
+    write_csv(demos[0], base / "good.csv")
+    write_npz(demos[0], base / "good.npz")
+    stored = io.BytesIO()
+    np.savez(stored, t=demos[0].t, x=demos[0].x, f=demos[0].f)
+    save_session(base / "good-session", {"name": "valley"}, demos,
+                 specs={"learned": learn(demos)})
+    (base / "outside.npz").write_bytes((base / "good.npz").read_bytes())
+    good_zip = _zip_folder(base / "good-session")
+    (base / "good.zip").write_bytes(good_zip)
+    arrays = {"t": demos[0].t, "x": demos[0].x, "f": demos[0].f}
+    cases = Cases(base)
+    csv_cases(cases, rng, (base / "good.csv").read_text())
+    npz_cases(cases, rng, (base / "good.npz").read_bytes(), stored.getvalue(), arrays)
+    session_cases(cases, rng, base / "good-session",
+                  json.loads((base / "good-session" / "specs" / "learned.json").read_text()))
+    zip_cases(cases, rng, good_zip, base / "good-session")
+    return cases.items
