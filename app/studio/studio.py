@@ -32,7 +32,7 @@ import viser
 
 from app.palette import CYAN
 from learner.errors import ComplyError
-from learner.limits import DEFAULT_LIMITS
+from learner.limits import DEFAULT_LIMITS, Limits
 
 from . import guard, hand
 from .demo_store import working_store
@@ -87,8 +87,9 @@ class Studio:
     def __init__(self, scene: str = DEFAULT_SCENE, host: str = "127.0.0.1", port: int = 8080,
                  sessions_dir: str | Path = "sessions", examples_dir: Path | None = EXAMPLES_DIR,
                  start_loop: bool = True, world_factory: Callable[..., WorldLink] = make_world,
-                 verbose: bool = False):
+                 verbose: bool = False, limits: Limits = DEFAULT_LIMITS):
         self.world_factory = world_factory
+        self.limits = limits  # what an upload may be (max_upload_bytes) and hold
         self.sessions_dir = Path(sessions_dir)
         self.examples_dir = examples_dir
         self.intents: queue.Queue[Intent] = queue.Queue()
@@ -98,7 +99,7 @@ class Studio:
         self.server = guard.guarded_server(
             self.access, lambda: viser.ViserServer(host=host, port=port, verbose=verbose),
             self.refusals)
-        self.upload_cap = cap_uploads(self.server, DEFAULT_LIMITS.max_upload_bytes,
+        self.upload_cap = cap_uploads(self.server, limits.max_upload_bytes,
                                       self._upload_refused)
         self.server.gui.configure_theme(show_share_button=False, control_width="large",
                                         dark_mode=False, show_logo=False)

@@ -30,7 +30,7 @@ import viser
 from app.files.session_folder import SessionExists, save_session_folder
 from app.files.session_zip import export_zip, import_zip
 from learner.errors import ComplyError
-from learner.limits import DEFAULT_LIMITS, refuse, size_text
+from learner.limits import refuse, size_text
 
 from .. import session_reader
 from ..demo_store import WORKING_PREFIX, DemoStore
@@ -343,9 +343,9 @@ def on_export(studio: Studio, intent: Intent) -> None:
 def on_import(studio: Studio, intent: Intent) -> None:
     p: Upload = intent.payload
     name = p.filename or "upload"
-    limit = DEFAULT_LIMITS.max_upload_bytes
-    if len(p.data) > limit:  # what upload_cap refuses before the bytes arrive, for a script too
-        raise refuse(name, f"the upload is {size_text(len(p.data))}", "max_upload_bytes")
+    if len(p.data) > studio.limits.max_upload_bytes:  # what upload_cap refuses before the
+        raise refuse(name, f"the upload is {size_text(len(p.data))}",  # bytes arrive, for a
+                     "max_upload_bytes", studio.limits)  # script too
     data = p.data
     begin_read(studio, lambda: import_zip(data, label=name)[0], name, "Imported", None,
                intent.client)
