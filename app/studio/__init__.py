@@ -13,6 +13,9 @@ becomes physics and a picture is in ``docs/architecture.md``. The map of this pa
 | ``world_link.py`` | the handle on :mod:`scenes`' simulator: teach, record, replay |
 | ``demo_store.py`` | the demonstrations of the working session |
 | ``replay_batch.py`` | replays from random starts in a worker thread |
+| ``session_reader.py`` | Load session and Import zip, read and learned in a worker thread |
+| ``guard.py`` | only the studio's own page may connect (Origin, the secret beyond loopback) |
+| ``upload_cap.py`` | uploads over the cap refused before viser buffers them |
 | ``draw/`` | MuJoCo geoms, overlays, the learned spec in the 3-D scene |
 | ``widgets.py`` | writing widgets only when their value changes |
 """
