@@ -53,6 +53,7 @@ def browser():
 def page(browser, studio):
     context = browser.new_context(viewport={"width": 820, "height": 560}, accept_downloads=True)
     pg = context.new_page()
+    pg.set_default_timeout(TIMEOUT_MS)  # every wait and click: a loaded machine is slow
     pg.requests = []  # every URL the page asks for
     pg.on("request", lambda r: pg.requests.append(r.url))
     pg.goto(studio.url)

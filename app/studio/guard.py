@@ -7,8 +7,9 @@ replace its demonstrations. viser 1.1 has no hook for a check. Its server
 (``viser/infra/_infra.py``) is ``websockets.asyncio.server.serve(ws_handler, host, port, ...,
 process_request=viser_http_server)``, started in a background thread while
 ``ViserServer.__init__`` waits for it. :func:`guarded_server` builds a ``ViserServer`` with that
-``serve`` wrapped, under a lock, and restores it afterwards: the wrapper wraps the
-``process_request`` it is given, so that
+``serve`` wrapped, under a lock, and restores it as soon as the construction returns (so it
+applies to this server only: to each ``serve`` call viser makes while it starts, one per port it
+tries); the wrapper wraps the ``process_request`` it is given, so that
 
 - a WebSocket handshake (``Upgrade: websocket``) whose ``Origin`` is not this studio's page, or
   that has none (a script), or (beyond loopback) whose path lacks this run's secret, is refused
