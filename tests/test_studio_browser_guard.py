@@ -101,7 +101,7 @@ def test_the_page_without_the_secret_is_refused(browser, studio):
     context = browser.new_context()
     try:
         pg = context.new_page()
-    pg.set_default_timeout(TIMEOUT_MS)  # every wait and click: a loaded machine is slow
+        pg.set_default_timeout(TIMEOUT_MS)  # every wait and click: a loaded machine is slow
         n = len(studio.server.get_clients())
         response = pg.goto(studio.url.split("/s/")[0] + "/")
         assert response.status == 403
@@ -124,7 +124,7 @@ def test_a_page_of_another_origin_cannot_open_the_websocket_even_with_the_secret
     context = browser.new_context()
     try:
         pg = context.new_page()
-    pg.set_default_timeout(TIMEOUT_MS)  # every wait and click: a loaded machine is slow
+        pg.set_default_timeout(TIMEOUT_MS)  # every wait and click: a loaded machine is slow
         n_clients, n_refused = len(studio.server.get_clients()), len(studio.refusals.lines)
         pg.goto(base + "/attack.html")
         wait_for(lambda: pg.title() in ("opened", "refused"), 60, what="the socket to settle")
@@ -143,7 +143,7 @@ def test_another_site_cannot_frame_the_studio(browser, studio, other_site):
     context = browser.new_context()
     try:
         pg = context.new_page()
-    pg.set_default_timeout(TIMEOUT_MS)  # every wait and click: a loaded machine is slow
+        pg.set_default_timeout(TIMEOUT_MS)  # every wait and click: a loaded machine is slow
         n = len(studio.server.get_clients())
         refused = []
         pg.on("console", lambda m: refused.append(m.text) if "frame" in m.text.lower() else None)
