@@ -10,6 +10,10 @@ the start's orientation stiffly (60 N·m/rad), as it holds a downward tool on ev
 SPEC may also be an export folder (``comply export --out DIR``): the target's own files are read
 back into the simulated controller and replayed, beside the learned K of its ``export.json``;
 the output says where the two differ and what the files could not carry (docs/export.md).
+
+Exit status: 0 when the replay reached the goal, 1 when it did not (the result is still printed,
+as JSON with ``--json``), 2 on bad input (a spec that does not validate, a start out of reach, an
+unknown scene...: one line on stderr).
 """
 
 from __future__ import annotations
@@ -26,7 +30,10 @@ from learner.errors import ComplyError
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("replay", help="reproduce a learned spec in a simulated scene",
-                       description=__doc__)
+                       description=__doc__.split("\n\nExit status")[0],
+                       epilog="exit status: 0 the replay reached the goal, 1 it did not (the "
+                              "result is printed all the same, --json included), 2 bad input "
+                              "(one line on stderr)")
     p.add_argument("spec", metavar="SPEC", help="spec JSON file, or an export folder")
     p.add_argument("--scene", required=True, help="scene name (see `comply scenes`)")
     p.add_argument("--start", type=float, nargs=3, required=True, metavar=("X", "Y", "Z"),
@@ -75,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     rpy = parse_rpy(args.start_rpy)
     if is_export(args.spec):
         return _run_export(args, rpy)
-    spec = load_spec(args.spec)
+    spec = load_spec(args.spec).validate(args.spec)  # (load_spec validates too: the contract)
     world = build_world(args.scene, args.friction, args.tilt_deg)
     result = run_replay(world, spec, args.start, baseline=args.baseline, start_rpy_deg=rpy)
     if args.json:
@@ -85,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
         if rpy is not None:
             print(f"  tool tilted {result.final_tilt_deg:.1f}° from vertical at the end, max "
                   f"torque about the tip {result.max_tip_torque:.2f} N·m")
-    return 0
+    return 0 if result.success else 1
 
 
 def _run_export(args: argparse.Namespace, rpy) -> int:
@@ -117,7 +124,7 @@ def _run_export(args: argparse.Namespace, rpy) -> int:
                          "clamped": exported.manifest.get("clamped", []),
                          "cannot_express": exported.manifest.get("cannot_express", [])}
         sys.stdout.write(json.dumps(out, indent=2) + "\n")
-        return 0
+        return 0 if files.success else 1
     print(f"{t.name}: read back {', '.join(exported.readback.files)}")
     for note in exported.notes:
         print(f"  from export.json: {note}")
@@ -127,4 +134,4 @@ def _run_export(args: argparse.Namespace, rpy) -> int:
     print(f"learned K:      {_line(learned, world)}")
     verdict = "same outcome" if same else "DIFFERENT OUTCOME"
     print(f"{verdict}, final tips {1000 * gap:.2f} mm apart")
-    return 0
+    return 0 if files.success else 1
