@@ -102,6 +102,11 @@ class LearnedSpec:
         """6 when the spec has a rotational half, else 3."""
         return 3 if self.rotational is None else 6
 
+    @property
+    def rotational_stiffness(self) -> np.ndarray | None:
+        """(3, 3) [N·m/rad] K_rot of a 6-D spec (Eq. 11 for rotation), None for a 3-D spec."""
+        return None if self.rotational is None else self.rotational.stiffness.copy()
+
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"format": SPEC_FORMAT, "format_version": SPEC_FORMAT_VERSION}
         if self.rotational is not None:

@@ -368,11 +368,10 @@ def test_a_spec_label_cannot_break_out_of_a_comment(specs):
     assert not any(line.startswith("System.exit") for line in text.splitlines())
 
 
-def test_a_learned_rotational_block_replaces_the_default_and_the_replay_says_it_cannot(
+def test_a_learned_rotational_block_replaces_the_default_and_rides_on_the_read_back(
         specs, tmp_path):
-    """6-D motions will learn K_r: it goes into K6 and the files; the simulated controller, which
-    takes one k_rot, refuses an anisotropic one in one line instead of replaying something else."""
-    from learner.errors import ComplyError
+    """A learned K_r goes into K6 and the files; read back, it is no longer one k_rot but a
+    block the 6-D impedance takes (on the motion), and --rotational-stiffness still wins."""
 
     class WithRotation:
         def __init__(self, spec, block):
@@ -387,8 +386,45 @@ def test_a_learned_rotational_block_replaces_the_default_and_the_replay_says_it_
     assert "learned" in plan.rotational_source
     back = load_export(write_folder(export_files(plan), tmp_path / "crisp"))
     np.testing.assert_allclose(back.readback.stiffness_6x6[3:, 3:], block)
-    with pytest.raises(ComplyError, match="one rotational stiffness"):
-        back.rotational_stiffness
+    assert back.rotational_stiffness is None
+    np.testing.assert_allclose(back.motion().rotational.stiffness, block)
+    learned, k_rot = back.learned()
+    assert k_rot is None and learned.rotational.k == pytest.approx(30.0)
     flag = build_plan(WithRotation(specs["valley-direct"], block), target("crisp"), "6-D",
                       rotational_stiffness=45)
     np.testing.assert_array_equal(flag.stiffness_6x6[3:, 3:], 45 * np.eye(3))  # the flag wins
+    three_d = load_export(write_folder(export_files(flag), tmp_path / "crisp-45"))
+    assert three_d.rotational_stiffness == pytest.approx(45.0)
+    assert three_d.motion().rotational is None  # k_rot I: the simulator's orientation hold
+
+
+@pytest.mark.parametrize("t", TARGETS)
+def test_a_6d_spec_exports_its_learned_rotational_block_and_replays_tilted_like_the_spec(
+        t, tmp_path):
+    """Issue 14: `comply export` carries a learned rotational block into the 6 x 6; the target's
+    files, read back, put the peg in from a tilted start as the spec does."""
+    from learner.synthetic import peg_demo
+    rng = np.random.default_rng(14)
+    demos = [peg_demo(rng, azimuth=a, tilt_azimuth=a + np.pi / 4, name=f"p{i}")
+             for i, a in enumerate(np.linspace(0, 2 * np.pi, 8, endpoint=False))]
+    spec = learn(demos, dof=6)
+    assert spec.rotational.n_compliant_axes == 2
+    plan = build_plan(spec, target(t), "peg6")
+    np.testing.assert_allclose(plan.stiffness_6x6[3:, 3:], spec.rotational.stiffness, atol=1e-9)
+    back = load_export(write_folder(export_files(plan), tmp_path / t))
+    K_r = back.readback.stiffness_6x6[3:, 3:]
+    np.testing.assert_allclose(K_r, plan.written_6x6[3:, 3:], atol=1e-6)
+    if plan.target.expresses == "full":  # a 6 x 6: the learned block itself
+        np.testing.assert_allclose(K_r, spec.rotational.stiffness, atol=1e-6)
+    elif t != "ur":  # six values in the translational frame: what is lost is said
+        manifest = json.loads((tmp_path / t / "export.json").read_text())
+        lost = [c for c in manifest["cannot_express"] if c["what"].startswith("off-diagonal")]
+        assert plan.frame.residual[1] == 0 or lost
+    if t != "crisp":  # only crisp replays all targets: the replay is the slow part
+        return
+    world = build_world("peg-in-hole")
+    start, rpy = (0.551, 0.001, 0.155), (10.0, -4.0, 0.0)
+    ref = run_replay(world, spec, start, start_rpy_deg=rpy)
+    res = run_replay(world, back.motion(), start, start_rpy_deg=rpy)
+    assert ref.success and res.success
+    assert np.linalg.norm(res.final_position - ref.final_position) < 1e-3

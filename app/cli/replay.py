@@ -107,11 +107,13 @@ def _run_export(args: argparse.Namespace, rpy) -> int:
         raise ComplyError("--baseline: not with an export folder (replay the spec for that)")
     exported = load_export(args.spec)
     world = build_world(args.scene, args.friction, args.tilt_deg)
+    def gains(k_rot):  # k_rot I: the orientation hold; a learned block rides on the motion
+        return None if k_rot is None else ImpedanceParams(k_rot=k_rot)
+
     files = run_replay(world, exported.motion(), args.start,
-                       params=ImpedanceParams(k_rot=exported.rotational_stiffness),
-                       start_rpy_deg=rpy)
+                       params=gains(exported.rotational_stiffness), start_rpy_deg=rpy)
     learned_motion, k_rot = exported.learned()
-    learned = run_replay(world, learned_motion, args.start, params=ImpedanceParams(k_rot=k_rot),
+    learned = run_replay(world, learned_motion, args.start, params=gains(k_rot),
                          start_rpy_deg=rpy)
     gap = float(np.linalg.norm(files.final_position - learned.final_position))
     same = files.success == learned.success

@@ -49,7 +49,8 @@ def main() -> int:
                 plan = build_plan(spec, target(t), name)
                 exported = load_export(write_folder(export_files(plan), Path(tmp) / f"{name}-{t}"))
                 res = run_replay(world, exported.motion(), start,
-                                 params=ImpedanceParams(k_rot=exported.rotational_stiffness))
+                                 params=None if exported.rotational_stiffness is None else
+                                 ImpedanceParams(k_rot=exported.rotational_stiffness))
                 gap = float(np.linalg.norm(res.final_position - ref.final_position))
                 ok = {True: "success", False: "FAILED"}
                 print(f"| {name} | {t} | {ok[ref.success]} {_mm(ref.goal_distance)} | "

@@ -128,8 +128,11 @@ class ExportPlan:
 
     @property
     def written_6x6(self) -> np.ndarray:
-        """(6, 6) base frame: what the target's files say, after its clamps."""
-        if not self.clamped:
+        """(6, 6) base frame: what the target's files say, after its clamps. A target that takes
+        six values in one frame says only the diagonal: a block the translational frame does not
+        diagonalise (a learned rotational block) loses its off-diagonal part (``cannot_express``)."""
+        lossy = self.target.expresses == "diagonal" and self.frame.residual.max() > 0
+        if not self.clamped and not lossy:
             return self.stiffness_6x6
         return self.frame.matrix(self.written_diagonal)
 
@@ -283,6 +286,12 @@ def manifest(plan: ExportPlan, written: TargetFiles) -> dict:
                        "why": f"{t.title} takes six values along the axes of one frame"})
     cannot.append({"what": "motion", "why": "no controller here takes the moving equilibrium "
                    "or the stopping rule: the robot program runs export.json's motion (Eq. 12)"})
+    rot = getattr(spec, "rotational", None)
+    if rot is not None and rot.direction is not None:
+        cannot.append({"what": "rotational motion (d_r, ω_des)",
+                       "why": "export.json's motion is translational; the learned rotational "
+                       "direction and speed are in the spec only (the rotational stiffness "
+                       "block is in stiffness_6x6)"})
     ratio = t.damping == "ratio"
     return {
         "format": EXPORT_FORMAT, "format_version": EXPORT_FORMAT_VERSION,

@@ -7,8 +7,11 @@ v_des, Eq. 12), the end effector's orientation for frames that hang on it, and f
 stiffness itself. The learned K6 of ``export.json`` is kept apart (:meth:`Exported.learned`), as
 the reference the files are compared with, never as their stand-in.
 
-The simulated controller (:mod:`scenes.impedance`) takes K (3, 3), one rotational stiffness and no
-coupling: a read-back that needs more is refused in one line.
+The simulated controller (:mod:`scenes.impedance`) takes K (3, 3), a rotational block K_rot (3, 3)
+and no coupling: a read-back that needs coupling is refused in one line. An isotropic K_rot
+(``k_rot I``, what every 3-D spec exports) replays as the simulator's orientation hold; any other
+(a learned 6-D block) as the 6-D impedance, held at the start's orientation, with its damping
+derived from its largest stiffness as for a 6-D spec (:func:`scenes.impedance.rotational_damping_for`).
 """
 
 from __future__ import annotations
@@ -27,12 +30,28 @@ from .plan import EXPORT_FORMAT, EXPORT_FORMAT_VERSION, MANIFEST, ReadBack, Targ
 
 
 @dataclass(frozen=True)
+class RotationalBlock:
+    """A read-back K_rot (3, 3) [N·m/rad] for the 6-D impedance: no rotational motion (no
+    controller file carries one), ``k`` its largest stiffness (the damping's scale)."""
+
+    stiffness: np.ndarray
+    direction: None = None
+    speed: float = 0.0
+
+    @property
+    def k(self) -> float:
+        return float(np.linalg.eigvalsh(self.stiffness).max())
+
+
+@dataclass(frozen=True)
 class Motion:
-    """What ``scenes.replay`` needs of a spec: K (3, 3) [N/m], d (3,), v_des [m/s]."""
+    """What ``scenes.replay`` needs of a spec: K (3, 3) [N/m], d (3,), v_des [m/s]; for a
+    rotational block other than ``k_rot I`` also ``rotational``."""
 
     stiffness: np.ndarray
     direction: np.ndarray
     speed: float
+    rotational: RotationalBlock | None = None
 
 
 @dataclass(frozen=True)
@@ -52,8 +71,9 @@ class Exported:
         return self.readback.stiffness_6x6[:3, :3].copy()
 
     @property
-    def rotational_stiffness(self) -> float:
-        """[N·m/rad] the one rotational stiffness the simulated controller takes."""
+    def rotational_stiffness(self) -> float | None:
+        """[N·m/rad] k_rot when the files' rotational block is ``k_rot I``, else None (the block
+        then rides on :meth:`motion`)."""
         return _isotropic(self.readback.stiffness_6x6, f"{self.folder}: {self.target.name}")
 
     @property
@@ -62,25 +82,42 @@ class Exported:
                 "moving equilibrium",) + self.readback.notes
 
     def motion(self) -> Motion:
-        """The target's files' K with export.json's motion, for ``scenes.replay``."""
-        return Motion(self.stiffness, self.direction, self.speed)
+        """The target's files' K (and K_rot, when not ``k_rot I``) with export.json's motion, for
+        ``scenes.replay``."""
+        return _motion(self.readback.stiffness_6x6, self.direction, self.speed,
+                       f"{self.folder}: {self.target.name}")
 
-    def learned(self) -> tuple[Motion, float]:
-        """export.json's own K6 (the learned one) as a motion and its rotational stiffness: the
-        reference for the target's files."""
+    def learned(self) -> tuple[Motion, float | None]:
+        """export.json's own K6 (the learned one) as a motion and its k_rot (None when the
+        block rides on the motion): the reference for the target's files."""
         K6 = _matrix(self.manifest, "stiffness_6x6", (6, 6), self.folder)
-        return Motion(K6[:3, :3], self.direction, self.speed), _isotropic(
-            K6, f"{self.folder}/{MANIFEST}: stiffness_6x6")
+        where = f"{self.folder}/{MANIFEST}: stiffness_6x6"
+        return _motion(K6, self.direction, self.speed, where), _isotropic(K6, where)
 
 
-def _isotropic(K6: np.ndarray, where: str) -> float:
+def _motion(K6: np.ndarray, direction, speed: float, where: str) -> Motion:
+    if _isotropic(K6, where) is not None:
+        return Motion(K6[:3, :3].copy(), direction, speed)
+    return Motion(K6[:3, :3].copy(), direction, speed, RotationalBlock(K6[3:, 3:].copy()))
+
+
+def _isotropic(K6: np.ndarray, where: str) -> float | None:
+    """k_rot when K6's rotational block is ``k_rot I``; None for another symmetric positive
+    semi-definite block; one line for coupling or a block the 6-D impedance cannot take."""
     K_r, coupling = K6[3:, 3:], np.abs(K6[:3, 3:]).max()
     k = float(np.trace(K_r) / 3)
     scale = max(1.0, float(np.abs(K6).max()))
-    if np.abs(K_r - k * np.eye(3)).max() > 1e-6 * scale or coupling > 1e-6 * scale or k <= 0:
-        raise ComplyError(f"{where}: the simulated controller takes one rotational stiffness "
-                          "(k_rot I) and no translation-rotation coupling; this export has more")
-    return k
+    if coupling > 1e-6 * scale or np.abs(K6[3:, :3]).max() > 1e-6 * scale:
+        raise ComplyError(f"{where}: the simulated controller takes no translation-rotation "
+                          "coupling; this export has some")
+    if np.abs(K_r - k * np.eye(3)).max() <= 1e-6 * scale and k > 0:
+        return k
+    if (np.abs(K_r - K_r.T).max() > 1e-6 * scale
+            or np.linalg.eigvalsh(0.5 * (K_r + K_r.T)).min() < -1e-6 * scale
+            or np.linalg.eigvalsh(0.5 * (K_r + K_r.T)).max() <= 0):
+        raise ComplyError(f"{where}: the rotational block is not symmetric positive "
+                          "semi-definite with some stiffness")
+    return None
 
 
 def _matrix(manifest: dict, key: str, shape, folder) -> np.ndarray:
