@@ -38,4 +38,4 @@ def funnel_all_around(rng):
 def run_comply(*args: str, cwd=None) -> subprocess.CompletedProcess:
     """Run the ``comply`` command line in a fresh interpreter."""
     return subprocess.run([sys.executable, "-m", "app.cli", *map(str, args)], capture_output=True,
-                          text=True, cwd=cwd, timeout=300)
+                          text=True, cwd=cwd, timeout=1200)  # a cap on a hang, not a timing

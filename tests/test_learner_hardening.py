@@ -28,7 +28,10 @@ from zipcraft import Member, demo_arrays, npy_bytes, npy_header, npz_bomb, raw_z
 
 REPO = Path(__file__).resolve().parents[1]
 MAX_RSS_MB = 150  # a refusal costs the interpreter and numpy (about 30 MB), not the file
-MAX_SECONDS = 2.5  # wall time of a whole `python3 -m app.cli learn FILE`; measured 0.3-0.5 s
+# wall time of a whole `python3 -m app.cli learn FILE`: measured 0.3-0.5 s on a quiet machine and
+# up to 3.6 s at load 15; reading the 2 GB the files claim would take minutes and the memory bound
+# above, so a generous cap still tells a refusal from a read
+MAX_SECONDS = 10.0
 
 
 def cli(capsys, *args) -> tuple[int, str, str]:

@@ -11,12 +11,12 @@ beyond which a start is ``outside``.
 
 from __future__ import annotations
 
-import io
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 
+from app.files.figure import save_png
 from app.palette import GREEN, GREY, INK, RED, hex_color
 from learner.files import atomic_write
 from scenes.registry import scene_info
@@ -136,10 +136,8 @@ def robustness_map(doc: dict, path: Path) -> Path:
         bar = fig.colorbar(mappable, cax=cax)
         bar.set_label("share of the start's runs that reached the goal", fontsize=8)
         bar.ax.tick_params(labelsize=7)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
+    save_png(fig, path)
     plt.close(fig)
-    atomic_write(path, buf.getvalue())
     return Path(path)
 
 
