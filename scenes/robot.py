@@ -81,21 +81,9 @@ def _cylinder_inertia(mass: float, radius: float, length: float) -> list[float]:
     return [ixx, ixx, 0.5 * mass * radius**2]
 
 
-def _link_visuals(body, index: int, length: float) -> None:
-    """Capsule + joint housing that read as an LWR link (no collisions)."""
-    radius = 0.065 if index < 4 else 0.055
-    common = dict(contype=0, conaffinity=0, group=1)
-    if length > 0:
-        body.add_geom(type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[radius * 0.9, 0, 0],
-                      fromto=[0, 0, 0.0, 0, 0, length], rgba=KUKA_ORANGE, **common)
-    axis = JOINT_AXES[index]
-    if axis[2] == 0:  # a pitch joint: a housing across its axis
-        body.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[radius, radius, 0],
-                      quat=[np.sqrt(0.5), np.sqrt(0.5), 0, 0], rgba=KUKA_GREY, **common)
-
-
 def add_robot(parent_body, base_pos=(0.0, 0.0, 0.0)) -> None:
-    """Append the LWR4+ with sensor and tool under ``parent_body`` (an MjSpec body)."""
+    """Append the LWR4+ with sensor and tool under ``parent_body`` (an MjSpec body). What the
+    links look like is :func:`scenes.robot_shells.add_visual_shells` (visual geoms only)."""
     parent = parent_body.add_body(name="base", pos=list(base_pos))
     parent.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.09, 0.05, 0], pos=[0, 0, 0.05],
                     rgba=KUKA_GREY, contype=0, conaffinity=0, group=1)
@@ -110,7 +98,6 @@ def add_robot(parent_body, base_pos=(0.0, 0.0, 0.0)) -> None:
         body.add_joint(name=JOINT_NAMES[i], type=mujoco.mjtJoint.mjJNT_HINGE,
                        axis=list(JOINT_AXES[i]), range=[-limit, limit], limited=True,
                        damping=JOINT_DAMPING, armature=JOINT_ARMATURE)
-        _link_visuals(body, i, next_len)
         parent = body
     flange = parent
     flange.add_site(name="flange", pos=[0, 0, FLANGE_OFFSET], size=[0.005, 0, 0])

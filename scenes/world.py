@@ -33,6 +33,7 @@ from .fixtures import add_fixture, add_floor_and_light
 from .registry import SceneError, SceneInfo, scene_info
 from .robot import (FIXTURE_CONAFFINITY, FIXTURE_CONTYPE, NAMES, N_JOINTS, TIP_OFFSET,
                     add_actuators_and_sensors, add_robot, robot_spec)
+from .robot_shells import add_visual_shells
 
 TIMESTEP = 0.001  # [s] physics step (1 kHz)
 RECORD_HZ = 100.0  # [Hz] sensor and pose recording rate (FRI)
@@ -133,6 +134,7 @@ def world_spec(info: SceneInfo, timestep: float = TIMESTEP,
     add_floor_and_light(spec, info.friction)
     add_fixture(spec, info)
     add_robot(spec.worldbody)
+    add_visual_shells(spec)  # what the arm looks like: visual geoms only
     add_actuators_and_sensors(spec)
     for geom in ("tool_shaft", TIP_GEOM):
         g = spec.geom(geom)
