@@ -13,7 +13,8 @@ RGB triples, 0-255. What each colour means, everywhere:
 | :data:`PURPLE` | the learned stiffness along the axes of R |
 | :data:`GREY` | a trail in free space |
 | :data:`LIGHT_GREY`, :data:`LIGHT_ORANGE` | the kept demonstrations' trails under a learned spec |
-| :data:`INK`, :data:`MUTED` | |f| in the force plot; placeholder text |
+| :data:`INK`, :data:`MUTED` | |f| in the force plot; placeholder text; the drop line |
+| :data:`GOAL` | the simulated goal (a teaching aid: the learner never sees it) |
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ LIGHT_ORANGE = (250, 180, 90)
 TAUT = (240, 50, 40)
 INK = (51, 51, 51)
 MUTED = (102, 102, 102)
+GOAL = (200, 40, 160)
 
 
 def hex_color(rgb: tuple[int, int, int]) -> str:

@@ -2,9 +2,9 @@
 
 The LWR4+ reads as a chain of orange tubes that swell into rounded knuckles at the pitch joints
 (2, 4, 6) and meet at thin grey rings at the roll joints, on its grey base (the drum of
-:mod:`scenes.robot`), with a grey flange, the black ATI sensor and a pen below it. Each shell is a surface of revolution (a radius profile r(z)
-turned about the link's axis, :func:`lathe`) built with trimesh and added to the MjSpec as a mesh
-geom with ``contype = conaffinity = 0`` in group 1 (drawn, never colliding). Every body of the arm,
+:mod:`scenes.robot`), with a grey flange, the black ATI sensor and a pen below it. Each shell is
+a surface of revolution (a radius profile r(z) turned about the link's axis, :func:`lathe`)
+built with trimesh and added to the MjSpec as a mesh geom with ``contype = conaffinity = 0`` in group 1 (drawn, never colliding). Every body of the arm,
 the sensor and the tool has an explicit inertia (:mod:`scenes.robot`), so these geoms carry no
 mass: the compiled model's dynamics are those without them (``tests/test_scenes_physics.py``
 checks ``qfrc_bias`` and a replay bit for bit).

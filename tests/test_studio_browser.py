@@ -99,8 +99,10 @@ def test_a_real_mouse_drag_moves_the_arm_and_records_a_demonstration(page, studi
     cam = client.camera
     hand = np.array(studio.hand.gizmo.position, dtype=float)
     tool_before = studio.world.tool_position()
-    scale = 0.15  # app.studio.hand.HAND_GIZMO_SCALE
-    grip = hand + np.array([0.0, 0.0, 0.6 * scale])  # 60% along the gizmo's z arrow
+    from app.studio.hand import HAND_GIZMO_SCALE
+
+    # 60% along the gizmo's z arrow, which points down (the gizmo is turned: app.studio.hand)
+    grip = hand + np.array([0.0, 0.0, -0.6 * HAND_GIZMO_SCALE])
     u0, v0 = project(cam, grip)
     u1, v1 = project(cam, grip + np.array([0.0, 0.0, -0.12]))
     page.mouse.move(u0, v0)

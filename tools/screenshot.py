@@ -1,9 +1,10 @@
 """A screenshot of the studio in headless Chromium: ``python tools/screenshot.py static/studio.png``.
 
 By default the studio is shown after a learn: it loads the shipped example session of the funnel
-(or, when none is shipped, teaches a few demonstrations with the scripted hand), learns, and
-shoots the page with θ and the learned arrows on screen. ``--plain`` shoots the studio as it
-opens. Runs the studio on a free loopback port and stops it afterwards.
+(or, when none is shipped, teaches a few demonstrations with the scripted hand), learns, ticks
+X-ray fixture (the learned arrows meet inside the funnel), and shoots the page with θ, the
+warnings and the learned arrows on screen. ``--plain`` shoots the studio as it opens. Runs the
+studio on a free loopback port and stops it afterwards.
 """
 
 from __future__ import annotations
@@ -63,6 +64,7 @@ def main(argv: list[str] | None = None) -> int:
                 page.get_by_text("Comply").first.wait_for(timeout=60_000)
                 if not args.plain:
                     prepare_learned(studio)
+                    studio.gui.world.xray.value = True  # a click: see the arrows inside
                     page.get_by_role("tab", name=args.tab).click()
                     page.get_by_text("θ =").first.wait_for(timeout=30_000)
                 close = page.locator("button.mantine-Notification-closeButton")

@@ -102,8 +102,10 @@ def browser_latency(page, studio, frames: list[float], n_steps: int = 10):
     """Real mouse steps on the gizmo's z arrow; latencies [s] from each step's input event to
     the server's anchor, to the tool moving 1 mm, to the tab's next scene update after that."""
     client = max(studio.server.get_clients().values(), key=lambda c: c.client_id)
+    from app.studio.hand import HAND_GIZMO_SCALE
+
     hand = np.array(studio.hand.gizmo.position, dtype=float)
-    grip = hand + np.array([0.0, 0.0, 0.09])
+    grip = hand + np.array([0.0, 0.0, -0.6 * HAND_GIZMO_SCALE])  # the z arrow points down
     u0, v0 = project(client.camera, grip)
     u1, v1 = project(client.camera, grip + np.array([0.0, 0.0, -0.10]))
     watcher = Watcher(studio)

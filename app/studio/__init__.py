@@ -9,7 +9,9 @@ becomes physics and a picture is in ``docs/architecture.md``. The map of this pa
 | ``state.py`` | :class:`StudioState`: every field the loop owns |
 | ``intents.py`` | :class:`Intent`, :class:`Kind` and the frozen payloads |
 | ``tabs/`` | one module per tab (world, teach, learn, replay, sessions): panel, wiring, view, handlers |
-| ``hand.py`` | the hand gizmo (and dragging the tool) and its handlers |
+| ``hand.py`` | the hand gizmo (and dragging the tool), guiding and nudges: their handlers |
+| ``guiding.py`` | the guiding modes: where the hand may move |
+| ``verdict.py`` | a demonstration judged at Stop (the learner's judge and the goal) |
 | ``world_link.py`` | the handle on :mod:`scenes`' simulator: teach, record, replay |
 | ``demo_store.py`` | the demonstrations of the working session |
 | ``replay_batch.py`` | replays from random starts in a worker thread |

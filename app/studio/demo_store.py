@@ -1,7 +1,7 @@
-"""The studio's demonstrations: :class:`DemoStore` holds them with their keep/discard flags and
-their detected in-contact phases, and saves each one into the working session folder
-(``sessions/studio-YYYYmmdd-HHMMSS/``) the moment it is added
-(:func:`learner.session.append_demonstration`). Pure numpy + learner.
+"""The studio's demonstrations: :class:`DemoStore` holds them with their keep/discard flags,
+their detected in-contact phases and their verdicts (:mod:`app.studio.verdict`), and saves each
+one into the working session folder (``sessions/studio-YYYYmmdd-HHMMSS/``) the moment it is added
+(:func:`learner.session.append_demonstration`).
 """
 
 from __future__ import annotations
@@ -15,6 +15,8 @@ import numpy as np
 from learner import Demonstration
 from learner.errors import ComplyError
 from learner.segmentation import contact_mask
+
+from .verdict import DemoVerdict, judge_demo
 
 
 def safe_contact_mask(demo: Demonstration) -> np.ndarray:
@@ -34,6 +36,7 @@ class DemoStore:
         self.demos: list[Demonstration] = []
         self.kept: list[bool] = []
         self.masks: list[np.ndarray] = []
+        self.verdicts: list[DemoVerdict] = []
         self.saved_index: list[int | None] = []  # position in the folder's index
 
     def __len__(self) -> int:
@@ -46,12 +49,17 @@ class DemoStore:
             i += 1
         return f"demo{i:02d}"
 
-    def add(self, demo: Demonstration, kept: bool = True, autosave: bool = True) -> int:
+    def add(self, demo: Demonstration, kept: bool | None = True, autosave: bool = True) -> int:
+        """Append ``demo`` (saved at once); ``kept=None``: kept unless its verdict is no contact
+        or no sliding."""
         from learner.session import append_demonstration
 
+        verdict = judge_demo(demo, self.scene)
+        kept = verdict.keep_by_default if kept is None else bool(kept)
         self.demos.append(demo)
         self.kept.append(kept)
         self.masks.append(safe_contact_mask(demo))
+        self.verdicts.append(verdict)
         idx = None
         if autosave and self.folder is not None:
             append_demonstration(self.folder, demo, kept=kept, scene=self.scene)
@@ -73,6 +81,7 @@ class DemoStore:
 
         self.demos, self.kept = list(demos), [bool(k) for k in kept]
         self.masks = [safe_contact_mask(d) for d in self.demos]
+        self.verdicts = [judge_demo(d, self.scene) for d in self.demos]
         self.saved_index = [None] * len(self.demos)
         if self.folder is not None and self.demos:
             save_session(self.folder, self.scene, self.demos, kept=self.kept,
@@ -92,6 +101,10 @@ class DemoStore:
     def rows(self) -> list[tuple[str, bool, float, int]]:
         return [(d.name, k, d.duration, int(m.sum()))
                 for d, k, m in zip(self.demos, self.kept, self.masks)]
+
+    def verdict_of(self, name: str | None) -> DemoVerdict | None:
+        i = self.index_of(name)
+        return None if i is None else self.verdicts[i]
 
 
 def working_store(sessions_dir: Path, scene: dict) -> DemoStore:

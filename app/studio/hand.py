@@ -1,11 +1,26 @@
-"""The teacher's hand: a translation gizmo whose position is the anchor of the virtual spring, and
-the handlers of its intents (ANCHOR, TOOL_DRAG, HAND_REFUSED, DISCONNECT).
+"""The teacher's hand: a translation gizmo whose position is the anchor of the virtual spring, the
+tool itself as a second handle, and the handlers of their intents (ANCHOR, TOOL_DRAG, TOOL_CLICK,
+GUIDE, NUDGE, HAND_REFUSED, DISCONNECT).
 
-The tool itself can be dragged too (:meth:`Hand.attach_tool`): the anchor then follows the
-pointer on a camera-aligned plane through the grab point, offset so that the grab starts with the
-spring at rest. The gizmo lives in the shared scene, so every tab sees it. One tab drives at a
-time: the first whose drag starts owns the hand until its drag ends or it disconnects; drags from
-other tabs are ignored (and the gizmo snaps back for them). Callbacks only submit intents.
+**Handles that do what they show.** The gizmo sits at the anchor turned half a turn about x
+(:data:`GIZMO_WXYZ`): its blue z arrow points down, the way a push goes, and every arrow and plane
+lies below or beside the tip, never over the arm. Turned the usual way its z arrow ran up through
+the pen, the sensor and the wrist; those meshes are draggable and nearer to the camera, so a grab
+on the arrowhead took the wrist's camera-facing drag plane instead of the arrow and moved the hand
+18-24° off vertical toward the camera (measured with a real mouse in headless Chromium; hovering
+there lit nothing, because only clickable meshes get an outline). The tool (pen, sensor, wrist)
+can be grabbed and dragged: the anchor follows the pointer on a plane facing the camera through
+the grab point, offset so the grab starts with the spring at rest; hovering the tool outlines it
+(it is clickable: a click lets go, the anchor jumps to the tip and the spring goes slack).
+
+**Guiding modes** (:mod:`app.studio.guiding`): every anchor the hand asks for (gizmo, nudge, tool
+drag) is projected onto what the mode allows, and the gizmo shows only those handles. A tool drag
+in a constrained mode meets the allowed set where the pointer's ray from the camera passes
+closest to it, so the pen follows the pointer along the line or on the plane.
+
+The gizmo lives in the shared scene, so every tab sees it. One tab drives at a time: the first
+whose drag starts owns the hand until its drag ends or it disconnects; drags from other tabs are
+ignored (and the gizmo snaps back for them). Callbacks only submit intents.
 """
 
 from __future__ import annotations
@@ -16,12 +31,18 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 import viser
 
-from .intents import HandMove, Intent, Kind, ToolDrag, vec3
+from .guiding import Guiding
+from .intents import GuideChoice, HandMove, Intent, Kind, Nudge, ToolDrag, vec3
+from .state import Panel
 
 if TYPE_CHECKING:
     from .studio import Studio
 
-HAND_GIZMO_SCALE = 0.15  # [m]
+HAND_GIZMO_SCALE = 0.12  # [m]
+#: Half a turn about x (w, x, y, z): local z points down, local y along -y, local x along x.
+GIZMO_WXYZ = (0.0, 1.0, 0.0, 0.0)
+#: The hand's label, in the gizmo's (turned) frame: beside the tip, clear of arrows and pen.
+LABEL_LOCAL_M = (0.045, -0.02, -0.02)
 
 
 class Hand:
@@ -32,8 +53,9 @@ class Hand:
         self.driver: int | None = None  # client id of the driving tab
         self.gizmo = server.scene.add_transform_controls(
             "/hand", scale=HAND_GIZMO_SCALE, disable_rotations=True, depth_test=False,
-            position=np.asarray(position, dtype=float), opacity=0.9)
+            position=np.asarray(position, dtype=float), wxyz=GIZMO_WXYZ, opacity=0.9)
         self.gizmo.on_update(self._on_update)
+        self.label = server.scene.add_label("/hand/label", "hand", position=LABEL_LOCAL_M)
 
     def _on_update(self, event) -> None:
         cid = event.client_id if event.client is not None else None
@@ -49,9 +71,11 @@ class Hand:
         self._submit(Intent(Kind.ANCHOR, HandMove(vec3(self.gizmo.position), from_gizmo=True)))
 
     def attach_tool(self, nodes) -> None:
-        """Let the user drag these mesh handles (the tool's) as well as the gizmo."""
+        """Let the user drag these mesh handles (the tool's) as well as the gizmo; a click on
+        them lets go (and makes them outline when hovered)."""
         for node in nodes:
             node.on_drag("left")(self._on_tool_drag)
+            node.on_click(self._on_tool_click)
 
     def _on_tool_drag(self, event) -> None:
         cid = event.client_id
@@ -63,8 +87,15 @@ class Hand:
                 return
             if event.phase == "end":
                 self.driver = None
+        camera = None
+        if event.client is not None:
+            camera = vec3(event.client.camera.position)  # the pointer ray starts there
         self._submit(Intent(Kind.TOOL_DRAG, ToolDrag(event.phase, vec3(event.start_position),
-                                                     vec3(event.end_position))))
+                                                     vec3(event.end_position), camera),
+                            event.client))
+
+    def _on_tool_click(self, event) -> None:
+        self._submit(Intent(Kind.TOOL_CLICK, client=event.client))
 
     def release(self, client_id: int) -> None:
         """A driving tab went away: the hand is free again."""
@@ -76,6 +107,15 @@ class Hand:
         """Move the gizmo from Python (does not fire the callback)."""
         self.gizmo.position = np.asarray(position, dtype=float)
 
+    def show_axes(self, active_axes: tuple[bool, bool, bool]) -> None:
+        """Only these handles (world x, y, z; the turned frame keeps each axis on its line)."""
+        if tuple(self.gizmo.active_axes) != tuple(active_axes):
+            self.gizmo.active_axes = tuple(active_axes)
+
+    def show(self, visible: bool) -> None:
+        if self.gizmo.visible != visible:
+            self.gizmo.visible = visible
+
 
 # ---- handlers (run in the loop thread) ------------------------------------------------------
 def _hand_is_free(studio: Studio) -> bool:
@@ -83,30 +123,95 @@ def _hand_is_free(studio: Studio) -> bool:
     return studio.state.replay is None and studio.state.rerun is None
 
 
+def _current_anchor(studio: Studio) -> np.ndarray:
+    a = studio.world.anchor()
+    return a if a is not None else studio.world.tool_position()
+
+
+def set_anchor(studio: Studio, wanted, gizmo_shows=None) -> np.ndarray:
+    """The anchor to ``wanted`` (3,) [m] projected by the guiding mode; the gizmo is moved there
+    unless it already shows it (``gizmo_shows``: where the gizmo is, from a drag). A hand that
+    moves puts the replay-start gizmo away (one gizmo at a time)."""
+    s = studio.state
+    anchor = s.guiding.project(np.asarray(wanted, dtype=float))
+    studio.world.set_anchor(anchor)
+    if gizmo_shows is None or not np.allclose(anchor, gizmo_shows, atol=1e-6):
+        studio.hand.move_to(anchor)
+    if s.placing_start:
+        s.placing_start = False
+        s.dirty |= {Panel.REPLAY, Panel.TEACH}
+    return anchor
+
+
+def follow_tool(studio: Studio) -> None:
+    """The anchor at the tip (the arm was put somewhere without the hand: a reset, a new world,
+    the end of a replay), the gizmo there, and the guiding set through it."""
+    s = studio.state
+    tip = studio.world.tool_position()
+    studio.world.set_anchor(tip)
+    studio.hand.move_to(tip)
+    s.guiding = Guiding(s.guiding.mode, vec3(tip))
+
+
 def on_anchor(studio: Studio, intent: Intent) -> None:
     if not _hand_is_free(studio):
         return
     p: HandMove = intent.payload
-    studio.world.set_anchor(p.position_m)
-    if not p.from_gizmo:  # a scripted hand: the gizmo follows it
-        studio.hand.move_to(np.array(p.position_m))
+    set_anchor(studio, p.position_m, p.position_m if p.from_gizmo else None)
 
 
 def on_tool_drag(studio: Studio, intent: Intent) -> None:
-    """The tool dragged directly: the anchor is the pointer plus the grab's offset."""
+    """The tool dragged directly: the anchor is the pointer plus the grab's offset (free), or
+    where the pointer's ray meets the allowed set, shifted by that offset (a constrained mode)."""
     if not _hand_is_free(studio):
         return
+    s = studio.state
     p: ToolDrag = intent.payload
     if p.phase == "start":
-        studio.state.tool_grab_offset_m = studio.world.tool_position() - np.array(p.grab_m)
-    anchor = np.array(p.pointer_m) + studio.state.tool_grab_offset_m
-    studio.world.set_anchor(anchor)
-    studio.hand.move_to(anchor)
+        s.tool_grab_offset_m = studio.world.tool_position() - np.array(p.grab_m)
+    offset = s.tool_grab_offset_m
+    wanted = np.array(p.pointer_m) + offset
+    if p.camera_m is not None:  # the grabbed point runs on the allowed set shifted by -offset
+        g = s.guiding
+        shifted = Guiding(g.mode, vec3(np.array(g.origin_m) - offset))
+        wanted = shifted.on_ray(p.camera_m, p.pointer_m, _current_anchor(studio) - offset) \
+            + offset
+    set_anchor(studio, wanted)
+
+
+def on_tool_click(studio: Studio, intent: Intent) -> None:
+    """A click on the tool lets go: the anchor jumps to the tip (projected onto the guiding
+    set), the spring goes slack."""
+    if _hand_is_free(studio):
+        set_anchor(studio, studio.world.tool_position())
+
+
+def on_guide(studio: Studio, intent: Intent) -> None:
+    """A guiding mode, through where the anchor is now; the gizmo shows only its handles."""
+    p: GuideChoice = intent.payload
+    s = studio.state
+    s.guiding = Guiding(p.mode, vec3(_current_anchor(studio)))  # ValueError: a bug (a dropdown)
+    studio.hand.show_axes(s.guiding.active_axes)
+    s.dirty.add(Panel.TEACH)
+
+
+def on_nudge(studio: Studio, intent: Intent) -> None:
+    """One step of the hand along a world axis, if the guiding mode allows it."""
+    from learner.errors import ComplyError
+
+    if not _hand_is_free(studio):
+        return
+    p: Nudge = intent.payload
+    step = np.zeros(3)
+    step[p.axis] = np.sign(p.sign) * abs(p.step_m)
+    if not studio.state.guiding.allows(step):
+        raise ComplyError(f"guiding mode '{studio.state.guiding.mode}' holds the hand on "
+                          f"{'xyz'[p.axis]}: choose 'free' (Teach tab, Guiding) to move along it")
+    set_anchor(studio, _current_anchor(studio) + step)
 
 
 def on_hand_refused(studio: Studio, intent: Intent) -> None:
-    a = studio.world.anchor()
-    studio.hand.move_to(a if a is not None else studio.world.tool_position())
+    studio.hand.move_to(_current_anchor(studio))
     studio.notify("Hand busy", "Another tab is driving the spring; wait until it lets go.",
                   client=intent.client)
 
@@ -115,5 +220,6 @@ def on_disconnect(studio: Studio, intent: Intent) -> None:
     studio.hand.release(intent.client.client_id)
 
 
-HANDLERS = {Kind.ANCHOR: on_anchor, Kind.TOOL_DRAG: on_tool_drag,
-            Kind.HAND_REFUSED: on_hand_refused, Kind.DISCONNECT: on_disconnect}
+HANDLERS = {Kind.ANCHOR: on_anchor, Kind.TOOL_DRAG: on_tool_drag, Kind.TOOL_CLICK: on_tool_click,
+            Kind.GUIDE: on_guide, Kind.NUDGE: on_nudge, Kind.HAND_REFUSED: on_hand_refused,
+            Kind.DISCONNECT: on_disconnect}

@@ -65,11 +65,38 @@ class HandMove:
 
 @dataclass(frozen=True)
 class ToolDrag:
-    """The tool itself dragged: the grab point and the pointer on the drag plane."""
+    """The tool itself dragged: the grab point and the pointer on the drag plane (facing the
+    camera); ``camera_m``: the dragging tab's camera then (the pointer ray starts there), None
+    when unknown."""
 
     phase: str  # "start" | "update" | "end"
     grab_m: Vec3
     pointer_m: Vec3
+    camera_m: Vec3 | None = None
+
+
+@dataclass(frozen=True)
+class GuideChoice:
+    """The Teach tab's guiding mode (:data:`app.studio.guiding.MODES`)."""
+
+    mode: str
+
+
+@dataclass(frozen=True)
+class Nudge:
+    """Move the hand by ``step_m`` [m] along world axis ``axis`` (0, 1, 2) in direction ``sign``
+    (+1 or -1)."""
+
+    axis: int
+    sign: int
+    step_m: float
+
+
+@dataclass(frozen=True)
+class Toggle:
+    """A checkbox as it was clicked (X-ray fixture, Place the replay start)."""
+
+    on: bool
 
 
 @dataclass(frozen=True)
@@ -87,12 +114,14 @@ class KeepFlag:
 
 @dataclass(frozen=True)
 class LearnSettings:
-    """The Learn tab as it was: estimator, θ threshold (Eq. 7), what to draw of the result."""
+    """The Learn tab as it was: estimator, θ threshold (Eq. 7), what to draw of the result, and
+    the speed v_des to use instead of the learned one (like ``comply learn --v-des``)."""
 
     estimator: str
     theta_threshold: float
     show_demo_arrows: bool = True
     show_ellipsoids: bool = True
+    v_des_m_per_s: float | None = None  # the speed v_des (Eq. 12) given; None: learned
 
 
 @dataclass(frozen=True)
@@ -168,6 +197,13 @@ class Kind(Enum):
     LOAD = "load"  # SessionChoice
     EXPORT = "export"  # SessionName
     IMPORT = "import"  # Upload
+    # teaching by hand (issue 9): guiding modes, nudges, seeing through, the camera
+    GUIDE = "guide"  # GuideChoice
+    NUDGE = "nudge"  # Nudge
+    TOOL_CLICK = "tool_click"  # None: a click on the tool lets go of it
+    XRAY = "xray"  # Toggle: the fixture see-through
+    FRAME = "frame"  # None: the intent's tab looks at the fixture again
+    PLACE_START = "place_start"  # Toggle: the replay-start gizmo instead of the hand's
 
 
 #: The payload type each kind carries (``type(None)``: none).
@@ -182,6 +218,8 @@ PAYLOAD: dict[Kind, type] = {
     Kind.CLEAR_MAP: type(None),
     Kind.SAVE: SessionName, Kind.SESSION_PICKED: SessionChoice, Kind.LOAD: SessionChoice,
     Kind.EXPORT: SessionName, Kind.IMPORT: Upload,
+    Kind.GUIDE: GuideChoice, Kind.NUDGE: Nudge, Kind.TOOL_CLICK: type(None), Kind.XRAY: Toggle,
+    Kind.FRAME: type(None), Kind.PLACE_START: Toggle,
 }
 
 

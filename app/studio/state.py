@@ -20,6 +20,7 @@ import numpy as np
 from scenes.replay import ReplayRun
 
 from .demo_store import DemoStore
+from .guiding import Guiding
 from .intents import LearnSettings, ReplaySettings
 from .replay_batch import ReplayBatch
 from .world_link import WorldLink
@@ -109,6 +110,11 @@ class StudioState:
     notifications: list[tuple[str, str]] = field(default_factory=list)  # (title, body): a log
     # ---- the hand ---------------------------------------------------------------------------
     tool_grab_offset_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    guiding: Guiding = field(default_factory=Guiding)  # where the hand may move (Teach tab)
+    # ---- what the scene shows -----------------------------------------------------------------
+    xray: bool = False  # the fixture drawn see-through
+    placing_start: bool = False  # the replay-start gizmo shown instead of the hand's
+    force_contact: bool = False  # contact as the learner reads it: |f| with its hysteresis
     # ---- Teach ------------------------------------------------------------------------------
     recording: Recording | None = None
     rerun: AnchorPathRerun | None = None

@@ -11,7 +11,8 @@ panels the handlers marked, and draws a frame every :data:`FRAME_S` (40 frames/s
 ``server.atomic()``. Only the loop touches the world's ``MjData`` and :class:`StudioState`.
 
 Several tabs may be open; the hand gizmo is shared and the first tab that grabs it drives the
-spring until it lets go or disconnects (:class:`app.studio.hand.Hand`).
+spring until it lets go or disconnects (:class:`app.studio.hand.Hand`). One gizmo shows at a time:
+the hand's, or the replay start's while the Replay tab's "Move the start" is ticked.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from typing import Callable
 import numpy as np
 import viser
 
-from app.palette import CYAN
+from app.palette import CYAN, GOAL
 from learner.errors import ComplyError
 
 from . import hand
@@ -44,6 +45,7 @@ MAX_CATCH_UP_S = 0.1  # most simulated time per tick [s]; a slower machine runs 
 FORCE_M_PER_N = 0.006  # arrow display scale [m per N]
 VEL_M_PER_M_PER_S = 2.0  # arrow display scale [m per m/s]
 TOOL_BODIES = ("tool", "ft_sensor", "link7")  # dragging any of these pulls the spring
+FIXTURE_BODIES = ("fixture",)  # what X-ray fixture draws see-through
 EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "sessions"
 
 Handler = Callable[["Studio", Intent], None]
@@ -96,18 +98,21 @@ class Studio:
         self.drawing = MjDrawing(self.server.scene, first_world.model)
         self.drawing.update(first_world.data, static_too=True)
         self.overlays = build_overlays(self.server.scene)
+        self.overlays.goal.set(first_world.goal()[None], np.array([GOAL]))
         self.hand = hand.Hand(self.server, first_world.tool_position(), self.submit)
         self.hand.attach_tool(self.drawing.nodes_of(TOOL_BODIES))
+        # turned like the hand's (its z arrow down, clear of the pen above the opening)
         self.start_gizmo = self.server.scene.add_transform_controls(
-            "/start_gizmo", scale=0.12, disable_rotations=True, opacity=0.8,
-            position=first_world.default_start())
-        self.server.scene.add_icosphere("/start_gizmo/marker", radius=0.008, color=CYAN)
-        self.server.scene.add_label("/start_gizmo/label", "replay start", position=(0, 0, 0.03))
-        self.server.scene.add_label("/hand/label", "hand (drag me)", position=(0, 0, 0.05))
+            "/start_gizmo", scale=0.1, disable_rotations=True, opacity=0.8, depth_test=False,
+            position=first_world.default_start(), wxyz=hand.GIZMO_WXYZ, visible=False)
+        self.server.scene.add_icosphere("/start_gizmo/marker", radius=0.006, color=CYAN)
+        self.server.scene.add_label("/start_gizmo/label", "replay start",
+                                    position=hand.LABEL_LOCAL_M)
         self.state = StudioState(world=first_world,
                                  store=working_store(self.sessions_dir, first_world.scene_dict()),
                                  learn_settings=learn.read_settings(self.gui.learn))
         self._wire()
+        teach.add_nudge_keys(self.server.gui, self.gui.teach, self.submit)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self.server.on_client_connect(self._on_connect)
@@ -142,10 +147,7 @@ class Studio:
         sessions.wire(self.gui.sessions, self.submit)
 
     def _on_connect(self, client: viser.ClientHandle) -> None:
-        cam = self.world.camera()
-        client.camera.position = cam[0]
-        client.camera.look_at = cam[1]
-        client.camera.up_direction = (0.0, 0.0, 1.0)
+        world.aim_camera(client, self)
 
     @property
     def world(self) -> WorldLink:
@@ -163,8 +165,10 @@ class Studio:
         self.drawing = MjDrawing(self.server.scene, new.model)
         self.drawing.update(new.data, static_too=True)
         self.hand.attach_tool(self.drawing.nodes_of(TOOL_BODIES))
-        self.hand.move_to(new.tool_position())
+        hand.follow_tool(self)
         self.start_gizmo.position = new.default_start()
+        self.overlays.goal.set(new.goal()[None], np.array([GOAL]))
+        replay.clear(self)  # the outcomes were of the old world
 
     def end_activity(self) -> None:
         """Before the arm is reset or the world replaced: save a recording under way (an anchor
@@ -264,6 +268,7 @@ class Studio:
                         raise
                 s.sim_time_total_s += n * self.world.timestep
             replay.poll_batch(self)
+            s.force_contact = world.contact_by_force(s.force_contact, self.world.wrist_force())
         finally:
             self.refresh_panels()
         if draw:
@@ -294,10 +299,15 @@ class Studio:
         the readouts and the status line."""
         s, w, o = self.state, self.world, self.overlays
         x = w.tool_position()
-        r = world.Readouts(w.hand_force(), w.wrist_force(), w.tool_velocity())
+        r = world.Readouts(w.hand_force(), w.wrist_force(), w.tool_velocity(), x,
+                           w.goal_distance(x), s.force_contact, w.in_contact())
         frame = s.frames_drawn
         with self.server.atomic():
             self.drawing.update(w.data)
+            self.drawing.see_through(FIXTURE_BODIES, s.xray)
+            self.hand.show(not s.placing_start and s.replay is None)
+            if self.start_gizmo.visible != s.placing_start:
+                self.start_gizmo.visible = s.placing_start
             anchor = w.anchor()
             if anchor is not None:
                 o.spring.set(anchor, x, float(np.linalg.norm(r.hand_N)))
@@ -307,6 +317,7 @@ class Studio:
                 o.hand_arrow.hide()
             o.wrist_arrow.set(x[None], FORCE_M_PER_N * r.wrist_N[None])
             o.velocity_arrow.set(x[None], VEL_M_PER_M_PER_S * r.velocity_m_per_s[None])
+            o.drop_line.set(x, w.surface_below(x))
             teach.draw_live(self, frame)
             replay.draw_live(self, frame)
             if frame % 15 == 0:

@@ -10,19 +10,26 @@ placement, controller (Eq. 8, 12), stopping rule, time limit and success test as
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 
 from learner import Demonstration
 from learner.errors import ComplyError
+from scenes.kinematics import UnreachableStart
 from scenes.registry import SCENES, scene_info
 from scenes.replay import ReplayRun
+from scenes.robot import HOME_Q
 from scenes.sim import Simulator
 from scenes.teaching import SpringController
 from scenes.world import build_world
 
 DEFAULT_SCENE = "funnel"
 START_HEIGHT_M = 0.03  # default start: this far above the centre of the scene's start region
+HAND_START_HEIGHT_M = 0.07  # the arm starts (and resets) with the tip this far over the opening
 MIN_DEMO_SAMPLES = 10  # a shorter recording (0.1 s at 100 Hz) is not kept
+#: Geom groups a drop line from the tip can land on: the fixtures, the table and the floor
+#: (group 0); the arm and the tool (group 1) are not in the way.
+SURFACE_GROUPS = np.array([1, 0, 0, 0, 0, 0], dtype=np.uint8)
 
 
 def scene_names() -> tuple[str, ...]:
@@ -51,6 +58,16 @@ class WorldLink:
         self.model, self.data = self.sim.model, self.sim.data
         self.timestep = self.sim.dt
         self._replay: ReplayRun | None = None
+        self.home_q = self._posture_over_opening()
+        self.reset()
+
+    def _posture_over_opening(self) -> np.ndarray:
+        """Joint angles (7,) [rad] with the tool down and its tip :data:`HAND_START_HEIGHT_M`
+        over the middle of the scene's opening (the arm's home posture if out of reach)."""
+        try:
+            return self.sim.kin.solve_ik(self.hand_start())
+        except UnreachableStart:
+            return HOME_Q.copy()
 
     # ---- readings ---------------------------------------------------------------------------
     @property
@@ -86,14 +103,52 @@ class WorldLink:
     def goal(self) -> np.ndarray:
         return np.asarray(self.info.goal, dtype=float)
 
+    def goal_distance(self, p) -> float:
+        """[m] from ``p`` (3,) to the scene's goal (a point, or a groove's bottom line)."""
+        return self.info.goal_distance(p)
+
     def default_start(self) -> np.ndarray:
         r = self.info.start_region
         return r.center + START_HEIGHT_M * r.axis
 
+    def hand_start(self) -> np.ndarray:
+        """Where the tip starts, and returns on Reset arm: over the middle of the opening [m]."""
+        r = self.info.start_region
+        return r.center + HAND_START_HEIGHT_M * r.axis
+
+    def fixture_size_m(self) -> float:
+        """A length [m] for what is drawn over the fixture: the opening's radius or the
+        half-width of a valley or groove."""
+        if self.info.opening_radius is not None:
+            return float(self.info.opening_radius)
+        return float(self.info.geometry.get("half_width", 0.06))
+
     def camera(self) -> tuple[tuple, tuple]:
-        """(position, look_at) of a view on the fixture from the side, the arm to the left."""
+        """(position, look_at) of the default view: the fixture and the tool from the front
+        and a little to the side, looking down into the opening at about 40°, the arm behind
+        them; aimed a little to the fixture's right, so that it shows left of the middle of the
+        page, clear of the control panel on the right."""
         g = self.goal()
-        return (tuple(g + np.array([0.20, -0.40, 0.22])), tuple(g + np.array([0.05, 0.0, 0.03])))
+        size = self.fixture_size_m() / 0.06  # 1 for the funnel
+        look = g + np.array([0.0, 0.0, 0.05 * size])
+        offset = size * np.array([0.34, -0.30, 0.36])
+        right = np.cross(-offset, [0.0, 0.0, 1.0])
+        shift = 0.07 * size * right / np.linalg.norm(right)
+        return (tuple(map(float, look + offset + shift)), tuple(map(float, look + shift)))
+
+    def in_contact(self) -> bool:
+        """The simulator's own contact flag (the tool touches a fixture now)."""
+        return self.sim.in_contact()
+
+    def surface_below(self, p) -> np.ndarray | None:
+        """The first point (3,) [m] of a fixture, the table or the floor straight below ``p``,
+        or None (a drop line's foot)."""
+        geomid = np.zeros(1, dtype=np.int32)
+        dist = mujoco.mj_ray(self.model, self.data, np.asarray(p, dtype=float),
+                             np.array([0.0, 0.0, -1.0]), SURFACE_GROUPS, True, -1, geomid)
+        if dist < 0:
+            return None
+        return np.asarray(p, dtype=float) - np.array([0.0, 0.0, dist])
 
     def scene_dict(self) -> dict:
         return {"name": self.name, **self.params}
@@ -113,10 +168,11 @@ class WorldLink:
             raise
 
     def reset(self, q=None) -> None:
-        """Arm at rest (home, or ``q`` (7,) [rad]), the spring anchored at the tool."""
+        """Arm at rest (the tip over the opening, or ``q`` (7,) [rad]), the spring anchored at
+        the tool."""
         self._replay = None
         self.sim.set_controller(self.spring)
-        self.sim.reset(q)
+        self.sim.reset(self.home_q if q is None else q)
 
     # ---- recording (the simulator's recorder) --------------------------------------------
     def start_recording(self) -> None:

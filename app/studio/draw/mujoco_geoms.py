@@ -20,6 +20,8 @@ VISIBLE_GROUPS = (0, 1, 2)
 CAST_SHADOWS = True
 #: Size of a plane whose ``geom_size`` is zero ("infinite") [m].
 INFINITE_PLANE_HALF_SIZE_M = 1.5
+#: Opacity of a body drawn see-through (:meth:`MjDrawing.see_through`).
+SEE_THROUGH_OPACITY = 0.22
 
 
 def geom_trimesh(model: mujoco.MjModel, geom_id: int) -> trimesh.Trimesh | None:
@@ -69,6 +71,8 @@ class MjDrawing:
         self._moving: list[int] = []
         self._nodes: list = []
         self._nodes_by_body: dict[int, list] = {}
+        self._opacity: dict[int, float | None] = {}  # id(node) -> the geom's own opacity
+        self._see_through: frozenset[int] = frozenset()
         for body_id in range(model.nbody):
             geoms = [g for g in range(model.ngeom)
                      if model.geom_bodyid[g] == body_id
@@ -99,6 +103,7 @@ class MjDrawing:
                     receive_shadow=int(model.geom_type[g]) == mujoco.mjtGeom.mjGEOM_PLANE)
                 self._nodes.append(node)
                 self._nodes_by_body.setdefault(body_id, []).append(node)
+                self._opacity[id(node)] = None if rgba[3] >= 0.99 else float(rgba[3])
 
     @property
     def moving_bodies(self) -> list[int]:
@@ -111,6 +116,19 @@ class MjDrawing:
             bid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name)
             out.extend(self._nodes_by_body.get(bid, []))
         return out
+
+    def see_through(self, body_names, on: bool = True) -> None:
+        """Draw the named bodies at :data:`SEE_THROUGH_OPACITY` (an x-ray of the fixture), or
+        as they are (``on=False``); nothing is sent when it is already so."""
+        ids = frozenset(mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, n)
+                        for n in body_names) if on else frozenset()
+        if ids == self._see_through:
+            return
+        for bid in self._see_through | ids:
+            for node in self._nodes_by_body.get(bid, []):
+                node.opacity = SEE_THROUGH_OPACITY if bid in ids else self._opacity[id(node)]
+                node.cast_shadow = bid not in ids
+        self._see_through = ids
 
     @property
     def n_meshes(self) -> int:

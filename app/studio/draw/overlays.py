@@ -9,9 +9,9 @@ from dataclasses import dataclass
 
 import viser
 
-from app.palette import BLUE, CYAN, GREEN, LIGHT_GREY, LIGHT_ORANGE, RED
+from app.palette import BLUE, CYAN, GOAL, GREEN, LIGHT_GREY, LIGHT_ORANGE, RED
 
-from .primitives import ArrowSet, Markers, Spring, Trail
+from .primitives import ArrowSet, DropLine, Markers, Spring, Trail
 from .spec_view import SpecView
 
 
@@ -28,6 +28,8 @@ class Overlays:
     replay_trail: Trail  # the replay under way, or the latest one
     outcomes: Markers  # a green or red marker at each replay's start
     spec: SpecView  # the learned spec
+    drop_line: DropLine  # from the tip down to the surface below
+    goal: Markers  # the simulated goal (a teaching aid)
 
 
 def build_overlays(scene: viser.SceneApi) -> Overlays:
@@ -42,4 +44,6 @@ def build_overlays(scene: viser.SceneApi) -> Overlays:
         replay_trail=Trail(scene, "/replay/trail", free_color=CYAN, contact_color=CYAN),
         outcomes=Markers(scene, "/replay/outcomes"),
         spec=SpecView(scene),
+        drop_line=DropLine(scene, "/teach/drop_line"),
+        goal=Markers(scene, "/teach/goal", point_size=0.007),
     )

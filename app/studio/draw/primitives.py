@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import viser
 
-from app.palette import BLUE, GREEN, GREY, ORANGE, RED, TAUT
+from app.palette import BLUE, GREEN, GREY, INK, ORANGE, RED, TAUT
 from learner.stiffness import right_handed
 from scenes.frames import mat_to_quat_wxyz
 
@@ -80,6 +80,50 @@ class Spring:
 
     def hide(self) -> None:
         self._line.visible = False
+
+
+class DropLine:
+    """A dashed line from the tip straight down to the surface below it, with a small ring at its
+    foot: where the tip would land, and how high above it is."""
+
+    def __init__(self, scene: viser.SceneApi, name: str, color=INK, dash_m: float = 0.006):
+        self.dash_m = dash_m
+        self._line = scene.add_line_segments(name, points=_HIDDEN, colors=color,
+                                             thickness=0.0015, visible=False)
+        a = np.linspace(0.0, 2.0 * np.pi, 17)
+        circle = np.column_stack([np.cos(a), np.sin(a), np.zeros_like(a)])
+        self._circle = circle  # (17, 3) unit circle in the x-y plane
+        self._ring = scene.add_line_segments(f"{name}_foot", points=_HIDDEN, colors=color,
+                                             thickness=0.002, visible=False)
+        self._drawn: np.ndarray | None = None  # (6,) the ends last sent
+
+    def set(self, top: np.ndarray, foot: np.ndarray | None, radius_m: float = 0.006) -> None:
+        """From ``top`` (3,) down to ``foot`` (3,) [m] (None: nothing below, hidden). Nothing is
+        sent while neither end has moved by 0.2 mm."""
+        if foot is None or top[2] - foot[2] < 1e-4:
+            self.hide()
+            return
+        key = np.concatenate([top, foot])
+        if self._line.visible and self._drawn is not None \
+                and np.max(np.abs(key - self._drawn)) < 2e-4:
+            return
+        self._drawn = key
+        length = float(top[2] - foot[2])
+        n = max(1, int(length / (2 * self.dash_m)))
+        z0 = top[2] - np.arange(n) * 2 * self.dash_m
+        z1 = np.maximum(z0 - self.dash_m, foot[2])
+        segs = np.zeros((n, 2, 3), dtype=np.float32)
+        segs[:, :, 0], segs[:, :, 1] = top[0], top[1]
+        segs[:, 0, 2], segs[:, 1, 2] = z0, z1
+        self._line.points = segs
+        ring = foot[None, :] + radius_m * self._circle + [0.0, 0.0, 0.0005]
+        self._ring.points = np.stack([ring[:-1], ring[1:]], axis=1).astype(np.float32)
+        self._line.visible = True
+        self._ring.visible = True
+
+    def hide(self) -> None:
+        self._line.visible = False
+        self._ring.visible = False
 
 
 class Trail:

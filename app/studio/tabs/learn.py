@@ -1,9 +1,12 @@
-"""The Learn tab: estimator, θ threshold slider (re-decides at once), Learn, the θ panel, the θ
-histogram, and the learned spec drawn in the world.
+"""The Learn tab: estimator, θ threshold slider (re-decides at once), the speed v_des (empty or 0:
+learned), Learn, the θ panel with the spec's warnings beside it, the θ histogram, and the learned
+spec drawn in the world.
 
 Eq. 7 of the paper: θ = λ_c,1 / λ_c,2; θ above the threshold -> one compliant axis, else two.
-The histogram shows θ over batches of 4 demonstrations, like the paper's Fig. 5. Demonstrations
-without a detected in-contact phase are skipped (the notification names them).
+The histogram shows θ over batches of 4 demonstrations, like the paper's Fig. 5. Learning is
+:func:`learner.learn` with ``skip_unusable=True`` on the kept demonstrations, the rule of
+``comply learn --skip-unusable``: a demonstration without contact or sliding is left out and
+named in the spec's warnings, which the tab shows as they are.
 
 Intents: LEARN, RELEARN (a setting changed: learn again when there is a spec, redraw).
 """
@@ -32,6 +35,7 @@ if TYPE_CHECKING:
 
 BATCH_SIZE = 4
 NO_SPEC_TEXT = "Learn from the kept demonstrations to see θ."
+NO_WARNINGS_TEXT = "No warnings: nothing in the data makes this spec doubtful."
 
 
 @dataclass
@@ -40,9 +44,11 @@ class LearnPanel:
     threshold: viser.GuiSliderHandle
     learn: viser.GuiButtonHandle
     theta: viser.GuiMarkdownHandle
+    warnings: viser.GuiMarkdownHandle
     histogram: viser.GuiImageHandle
     show_demo_arrows: viser.GuiCheckboxHandle
     show_ellipsoids: viser.GuiCheckboxHandle
+    v_des_mm_per_s: viser.GuiNumberHandle
 
 
 def build(gui: viser.GuiApi) -> LearnPanel:
@@ -53,26 +59,36 @@ def build(gui: viser.GuiApi) -> LearnPanel:
     threshold = gui.add_slider("θ threshold", min=1.0, max=30.0, step=0.1,
                                initial_value=DEFAULT_THETA_THRESHOLD,
                                hint="Eq. 7: θ above it means one compliant axis, else two.")
+    v_des = gui.add_number("Speed v_des [mm/s]", initial_value=0.0, min=0.0, max=1000.0,
+                           step=1.0, hint="Eq. 12's speed for the replay. 0: learned from the "
+                                          "demonstrations (like comply learn without --v-des).")
     learn = gui.add_button("Learn", color="green", icon=viser.Icon.BRAIN)
     theta = gui.add_markdown(NO_SPEC_TEXT)
+    warnings = gui.add_markdown("")
     histogram = gui.add_image(theta_histogram_png((), DEFAULT_THETA_THRESHOLD, None),
                               label="θ over batches of 4", format="png")
     show_demo_arrows = gui.add_checkbox("Per-demo v_f, v_c arrows", initial_value=True)
     show_ellipsoids = gui.add_checkbox("Σ_f, Σ_c ellipsoids", initial_value=True)
-    return LearnPanel(estimator, threshold, learn, theta, histogram, show_demo_arrows,
-                      show_ellipsoids)
+    return LearnPanel(estimator, threshold, learn, theta, warnings, histogram, show_demo_arrows,
+                      show_ellipsoids, v_des)
 
 
 def read_settings(panel: LearnPanel) -> LearnSettings:
-    """The tab's settings as they are now (what a click carries)."""
+    """The tab's settings as they are now (what a click carries); v_des 0 (or empty): None."""
+    try:
+        v = float(panel.v_des_mm_per_s.value)
+    except (TypeError, ValueError):
+        v = 0.0
+    v_des = v / 1000.0 if np.isfinite(v) and v > 0 else None
     return LearnSettings(str(panel.estimator.value), float(panel.threshold.value),
-                         bool(panel.show_demo_arrows.value), bool(panel.show_ellipsoids.value))
+                         bool(panel.show_demo_arrows.value), bool(panel.show_ellipsoids.value),
+                         v_des)
 
 
 def wire(panel: LearnPanel, submit: Callable[[Intent], None]) -> None:
     panel.learn.on_click(lambda e: submit(Intent(Kind.LEARN, read_settings(panel), e.client)))
     for widget in (panel.threshold, panel.estimator, panel.show_demo_arrows,
-                   panel.show_ellipsoids):
+                   panel.show_ellipsoids, panel.v_des_mm_per_s):
         widget.on_update(lambda e: submit(Intent(Kind.RELEARN, read_settings(panel))))
 
 
@@ -98,7 +114,7 @@ def theta_markdown(spec) -> str:
         f"λ_c = {', '.join(f'{v:.2e}' for v in lam_c)}  ",
         f"λ_f = {', '.join(f'{v:.2e}' for v in lam_f)}  ",
         f"d = ({d[0]:+.3f}, {d[1]:+.3f}, {d[2]:+.3f}), {tilt:.1f}° from straight down  ",
-        f"speed {float(spec.speed):.3f} m/s · stiffness eig [N/m] = "
+        f"speed {1e3 * float(spec.speed):.1f} mm/s ({spec.speed_source}) · stiffness eig [N/m] = "
         f"{', '.join(f'{abs(v):.0f}' for v in np.sort(k))} · estimator {spec.estimator}",
     ])
 
@@ -135,56 +151,72 @@ def theta_histogram_png(thetas: tuple[float, ...], threshold: float,
     return image
 
 
+def warnings_markdown(spec) -> str:
+    """The spec's warnings as they are (plain sentences), or that there are none."""
+    if not spec.warnings:
+        return NO_WARNINGS_TEXT
+    return "\n".join([f"**⚠ {len(spec.warnings)} warning{'s' if len(spec.warnings) > 1 else ''}**",
+                      ""] + [f"- {w}" for w in spec.warnings])
+
+
 def show(studio: Studio) -> None:
-    """The θ panel and histogram, and in the world the spec (d, compliant axes, stiffness,
-    per-demo v_f and v_c, Σ ellipsoids) with every kept demonstration's trail."""
+    """The θ panel, the warnings and the histogram, and in the world the spec (d, compliant axes,
+    stiffness, per-demo v_f and v_c, Σ ellipsoids) with the trails of the demonstrations it was
+    learned from."""
     s, panel, overlays = studio.state, studio.gui.learn, studio.overlays
     spec = s.spec
-    if spec is None:  # (the θ panel keeps the last result's text until the next one)
+    if spec is None:
+        assign(panel.theta, "content", NO_SPEC_TEXT)
+        assign(panel.warnings, "content", "")
         overlays.spec.hide()
         overlays.demo_trails.hide()
         return
     assign(panel.theta, "content", theta_markdown(spec))
+    assign(panel.warnings, "content", warnings_markdown(spec))
     panel.histogram.image = theta_histogram_png(s.theta_batches, float(spec.theta_threshold),
                                                 float(spec.theta))
     store = s.store
-    kept = [(d, m) for d, m, k in zip(store.demos, store.masks, store.kept) if k and m.any()]
+    used = set(spec.demonstrations)
+    kept = [(d, m) for d, m, k in zip(store.demos, store.masks, store.kept)
+            if k and m.any() and d.name in used]
     starts = np.array([d.x[np.argmax(m)] for d, m in kept]).reshape(-1, 3)
     overlays.spec.show(spec, studio.world.goal(), starts, s.learn_settings.show_demo_arrows,
-                       s.learn_settings.show_ellipsoids)
+                       s.learn_settings.show_ellipsoids, studio.world.fixture_size_m())
     overlays.demo_trails.set_many([d.x for d, _ in kept], [m for _, m in kept])
 
 
 # ---- the work (loop thread) -----------------------------------------------------------------
 def learn_now(studio: Studio, client=None, announce: bool = True) -> None:
-    """Learn from the kept demonstrations that have an in-contact phase, with the tab's settings
-    of its last intent; a user's mistake raises ComplyError and changes nothing."""
+    """Learn from the kept demonstrations by the rule of ``comply learn --skip-unusable``
+    (:func:`learner.learn` leaves out those without contact or sliding and names them in the
+    warnings), with the tab's settings of its last intent; a user's mistake raises ComplyError
+    and changes nothing."""
     from learner import learn
     from learner.calibration import thetas
 
     s = studio.state
-    store = s.store
-    kept = [d for d, k, m in zip(store.demos, store.kept, store.masks) if k and m.any()]
-    skipped = [d.name for d, k, m in zip(store.demos, store.kept, store.masks)
-               if k and not m.any()]
+    kept = s.store.kept_demos()
     if not kept:
-        raise ComplyError("no kept demonstration with an in-contact phase: record one that "
-                          "pushes into the fixture (or load a session)" if skipped else
-                          "no kept demonstrations: record (or load) some first")
+        raise ComplyError("no kept demonstrations: record (or load) some first")
     settings = s.learn_settings
-    spec = learn(kept, estimator=settings.estimator, theta_threshold=settings.theta_threshold)
+    spec = learn(kept, estimator=settings.estimator, theta_threshold=settings.theta_threshold,
+                 v_des=settings.v_des_m_per_s, skip_unusable=True)
+    names = set(spec.demonstrations)
+    used = [d for d in kept if d.name in names]
     batches: tuple[float, ...] = ()
-    if len(kept) >= BATCH_SIZE:
+    if len(used) >= BATCH_SIZE:
         try:
-            batches = tuple(float(v) for v in thetas(kept, BATCH_SIZE))
+            batches = tuple(float(v) for v in thetas(used, BATCH_SIZE))
         except ComplyError:
             batches = ()
     s.spec, s.theta_batches = spec, batches
     s.dirty.add(Panel.LEARN)
     if announce:
-        extra = f" (skipped, no contact: {', '.join(skipped)})" if skipped else ""
+        left_out = len(kept) - len(used)
+        extra = f", {left_out} left out (see the warnings)" if left_out else ""
+        doubt = f"; {len(spec.warnings)} warning(s)" if spec.warnings and not left_out else ""
         studio.notify("Learned", f"θ = {spec.theta:.2f} → {spec.n_compliant_axes} compliant "
-                      f"axes from {len(kept)} demonstrations{extra}", client=client)
+                      f"axes from {len(used)} demonstrations{extra}{doubt}", client=client)
 
 
 # ---- handlers (run in the loop thread) ------------------------------------------------------

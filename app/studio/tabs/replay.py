@@ -4,10 +4,15 @@ start).
 
 A replay on the live world is a :class:`scenes.replay.ReplayRun` on the studio's simulator,
 ticked by the loop at 100 Hz in real time: the stopping rule, the time limit and the success
-test are those of ``comply replay``. Every outcome is labelled from the settings of the click
-that started it (a "Stiff baseline" toggled meanwhile changes the next replay, not this one).
+test are those of ``comply replay``; while it runs the tab shows its elapsed time and the tip's
+distance to the goal. Every outcome is labelled from the settings of the click that started it
+(a "Stiff baseline" toggled meanwhile changes the next replay, not this one).
 
-Intents: REPLAY, REPLAY_MANY, CLEAR_MAP.
+The start gizmo is the Replay tab's: viser 1.1 does not tell the server which tab a page shows
+(the tab group keeps its selection in the browser), so the tab's **Move the start** checkbox
+shows it, and the hand's gizmo hides meanwhile; moving the hand, Record or Replay put it away.
+
+Intents: REPLAY, REPLAY_MANY, CLEAR_MAP, PLACE_START.
 """
 
 from __future__ import annotations
@@ -21,7 +26,8 @@ import viser
 from app.palette import GREEN, RED
 from learner.errors import ComplyError
 
-from ..intents import Intent, Kind, ReplayManySettings, ReplaySettings, vec3
+from .. import hand
+from ..intents import Intent, Kind, ReplayManySettings, ReplaySettings, Toggle, vec3
 from ..replay_batch import ReplayBatch, random_starts
 from ..state import ActiveReplay, Panel, ReplayOutcome
 from ..widgets import assign
@@ -34,6 +40,7 @@ NO_REPLAY_TEXT = "No replay yet."
 
 @dataclass
 class ReplayPanel:
+    place: viser.GuiCheckboxHandle
     replay: viser.GuiButtonHandle
     n_starts: viser.GuiSliderHandle
     spread_m: viser.GuiSliderHandle
@@ -44,8 +51,11 @@ class ReplayPanel:
 
 
 def build(gui: viser.GuiApi) -> ReplayPanel:
-    gui.add_markdown("Move the **start gizmo** (cyan), then **Replay** the learned impedance "
-                     "motion from there.")
+    gui.add_markdown("**Replay** runs the learned impedance motion from the start (over the "
+                     "middle of the opening unless moved). Tick **Move the start** to show its "
+                     "cyan gizmo and drag it elsewhere.")
+    place = gui.add_checkbox("Move the start", initial_value=False,
+                             hint="Shows the cyan start gizmo (the hand's gizmo hides meanwhile).")
     replay = gui.add_button("Replay", color="blue", icon=viser.Icon.PLAYER_PLAY)
     baseline = gui.add_checkbox("Stiff baseline", initial_value=False,
                                 hint="Replay with full stiffness on every axis, for comparison.")
@@ -55,7 +65,7 @@ def build(gui: viser.GuiApi) -> ReplayPanel:
     replay_many = gui.add_button("Replay from N random starts", icon=viser.Icon.GRID_DOTS)
     outcome = gui.add_markdown(NO_REPLAY_TEXT)
     clear = gui.add_button("Clear outcome map", color="gray", icon=viser.Icon.ERASER)
-    return ReplayPanel(replay, n_starts, spread_m, replay_many, baseline, outcome, clear)
+    return ReplayPanel(place, replay, n_starts, spread_m, replay_many, baseline, outcome, clear)
 
 
 def wire(panel: ReplayPanel, submit: Callable[[Intent], None], start_gizmo) -> None:
@@ -66,6 +76,8 @@ def wire(panel: ReplayPanel, submit: Callable[[Intent], None], start_gizmo) -> N
         vec3(start_gizmo.position), int(panel.n_starts.value), float(panel.spread_m.value),
         bool(panel.baseline.value)), e.client)))
     panel.clear.on_click(lambda e: submit(Intent(Kind.CLEAR_MAP)))
+    panel.place.on_update(lambda e: submit(Intent(Kind.PLACE_START, Toggle(
+        bool(panel.place.value)), e.client)))
 
 
 # ---- what the tab shows ---------------------------------------------------------------------
@@ -83,6 +95,7 @@ def outcome_markdown(outcomes: list[ReplayOutcome]) -> str:
 def show(studio: Studio) -> None:
     """The outcome text, the map of outcomes, and the latest outcome's trail."""
     s, overlays = studio.state, studio.overlays
+    assign(studio.gui.replay.place, "value", s.placing_start)
     assign(studio.gui.replay.outcome, "content", s.replay_note or outcome_markdown(s.outcomes))
     if s.outcomes:
         overlays.outcomes.set(np.array([o.start_m for o in s.outcomes]),
@@ -96,11 +109,24 @@ def show(studio: Studio) -> None:
             overlays.replay_trail.hide()
 
 
+def progress_markdown(run, goal_distance_m: float, stiff: bool) -> str:
+    """A replay under way: elapsed time of its limit, the tip's distance to the goal."""
+    what = "stiff baseline" if stiff else "learned motion"
+    return (f"**Replaying** the {what}… {run.sim.t:.1f} s of at most {run.max_duration:.0f} s · "
+            f"tip **{1e3 * goal_distance_m:.1f} mm** from the goal")
+
+
 def draw_live(studio: Studio, frame: int) -> None:
-    """While a replay runs: its trail so far (10 Hz)."""
+    """While a replay runs: its trail so far (10 Hz) and its progress (4 Hz)."""
     replay = studio.state.replay
-    if replay is not None and frame % 4 == 0 and len(replay.run.trajectory) > 1:
+    if replay is None:
+        return
+    if frame % 4 == 0 and len(replay.run.trajectory) > 1:
         studio.overlays.replay_trail.set(np.array(replay.run.trajectory))
+    if frame % 10 == 0:
+        d = studio.world.goal_distance(studio.world.tool_position())
+        assign(studio.gui.replay.outcome, "content",
+               progress_markdown(replay.run, d, replay.settings.stiff))
 
 
 # ---- the work (loop thread) -----------------------------------------------------------------
@@ -117,8 +143,7 @@ def finish(studio: Studio) -> None:
         r.success, active.settings.stiff,
         f"{r.goal_distance * 1000:.1f} mm from the goal after {r.duration:.1f} s ({why})",
         np.array(active.settings.start_m), r.trajectory))
-    studio.hand.move_to(w.tool_position())
-    w.set_anchor(w.tool_position())
+    hand.follow_tool(studio)
     s.dirty.add(Panel.REPLAY)
 
 
@@ -132,6 +157,15 @@ def stop(studio: Studio, why: str | None = None) -> None:
     s.replay_note = None if why is None else f"Replay stopped: {why}"
     if studio.world.replaying:
         studio.world.end_replay()
+    hand.follow_tool(studio)
+    s.dirty.add(Panel.REPLAY)
+
+
+def clear(studio: Studio) -> None:
+    """Forget the outcomes and the note (they belong to a world or a session that is gone)."""
+    s = studio.state
+    s.outcomes.clear()
+    s.replay_note = None
     s.dirty.add(Panel.REPLAY)
 
 
@@ -165,6 +199,9 @@ def on_replay(studio: Studio, intent: Intent) -> None:
     run = studio.world.start_replay(s.spec, np.array(p.start_m), "stiff" if p.stiff else None)
     s.replay = ActiveReplay(run, p)
     s.replay_note = "Replaying…"
+    if s.placing_start:
+        s.placing_start = False
+        s.dirty.add(Panel.TEACH)
     s.dirty.add(Panel.REPLAY)
 
 
@@ -183,11 +220,18 @@ def on_replay_many(studio: Studio, intent: Intent) -> None:
 
 
 def on_clear_map(studio: Studio, intent: Intent) -> None:
+    clear(studio)
+
+
+def on_place_start(studio: Studio, intent: Intent) -> None:
+    """Show the start gizmo (and hide the hand's), or put it away."""
     s = studio.state
-    s.outcomes.clear()
-    s.replay_note = None
+    on = bool(intent.payload.on) and s.recording is None
+    if on != s.placing_start:
+        s.placing_start = on
+        s.dirty.add(Panel.TEACH)  # it says where the hand's gizmo went
     s.dirty.add(Panel.REPLAY)
 
 
 HANDLERS = {Kind.REPLAY: on_replay, Kind.REPLAY_MANY: on_replay_many,
-            Kind.CLEAR_MAP: on_clear_map}
+            Kind.CLEAR_MAP: on_clear_map, Kind.PLACE_START: on_place_start}

@@ -24,7 +24,7 @@ from ..intents import Intent, Kind, SessionChoice, SessionName, Upload
 from ..state import Panel
 from ..widgets import assign
 from ..world_link import scene_names
-from . import learn, world
+from . import learn, replay, world
 
 if TYPE_CHECKING:
     from ..studio import Studio
@@ -133,6 +133,8 @@ def replace_demos(studio: Studio, demos, kept, spec=None, scene: dict | None = N
     s.store.replace_all(demos, kept)  # and copied into the new working folder
     s.spec = None
     s.selected_demo = s.store.demos[-1].name if s.store.demos else None
+    s.teach_message = "Not recording."  # what belonged to the old session goes
+    replay.clear(studio)
     s.dirty |= {Panel.TEACH, Panel.LEARN}
     if spec is not None or s.store.kept_demos():
         try:

@@ -1,5 +1,10 @@
-"""The Teach tab: Record and Stop, the list of demonstrations to keep or discard, Re-run anchor
-path, the wrist-force and speed plots of the selected demonstration (live while recording).
+"""The Teach tab: what to do (numbered steps), Record and Stop, the guiding mode and the nudge
+buttons of the hand, the list of demonstrations judged at Stop (:mod:`app.studio.verdict`) to keep
+or discard, Re-run anchor path, the wrist-force and speed plots of the selected demonstration
+(live while recording).
+
+After every Stop the tab says what the demonstration was (good, no contact, no sliding, did not
+reach the goal) and what to do next; one with no contact or no sliding starts unkept.
 
 A demonstration is recorded by the simulator's own recorder (:meth:`scenes.sim.Simulator.
 start_recording`, 100 Hz, the channels ``comply teach`` writes: ``contact``, ``spring_force``,
@@ -7,7 +12,8 @@ start_recording`, 100 Hz, the channels ``comply teach`` writes: ``contact``, ``s
 ends. Re-run anchor path plays a demonstration's recorded hand path back through the spring from
 its recorded start posture, in the current world, and records the result as a new one.
 
-Intents: RECORD, STOP, SELECT, KEEP, DISCARD, RERUN.
+Intents: RECORD, STOP, SELECT, KEEP, DISCARD, RERUN; the guiding mode and the nudges submit GUIDE
+and NUDGE, handled by :mod:`app.studio.hand`.
 """
 
 from __future__ import annotations
@@ -24,9 +30,12 @@ from learner import Demonstration
 from learner.errors import ComplyError
 from learner.single import backward_velocity
 
+from .. import hand
 from ..demo_store import safe_contact_mask
-from ..intents import DemoRef, Intent, KeepFlag, Kind
+from ..guiding import MODES
+from ..intents import DemoRef, GuideChoice, Intent, KeepFlag, Kind, Nudge
 from ..state import AnchorPathRerun, Panel, Recording
+from ..verdict import NO_CONTACT, NO_SLIDING, NOT_REACHED, DemoVerdict
 from ..widgets import assign
 from . import sessions
 
@@ -34,6 +43,18 @@ if TYPE_CHECKING:
     from ..studio import Studio
 
 NO_DEMO = "(none)"
+GOOD_ENOUGH = 4  # good kept demonstrations before the hint says: Learn
+STEPS = ("**How to teach** (a few minutes)\n\n"
+         "1. Press **Record**.\n"
+         "2. Drag the hand down into the fixture: grab the **blue arrow under the pen** (or the "
+         "pen itself) and pull it down. The spring pulls the tip after it; the walls guide it to "
+         "the bottom (tick **X-ray fixture** above to see the tip inside).\n"
+         "3. Keep pushing a moment, then press **Stop**: the list below judges it.\n"
+         "4. Lift the hand (the blue arrow, up), move it over another part of the opening (the "
+         "red and green arrows) and repeat. With 4 good ones, go to **Learn**.")
+#: The nudge buttons: (label, axis, sign); keys J/L, K/I, PageDown/PageUp do the same.
+NUDGES = (("−x", 0, -1), ("+x", 0, 1), ("−y", 1, -1), ("+y", 1, 1), ("−z", 2, -1), ("+z", 2, 1))
+NUDGE_KEYS = {"−x": "J", "+x": "L", "−y": "K", "+y": "I", "−z": "pagedown", "+z": "pageup"}
 
 
 @dataclass
@@ -41,6 +62,9 @@ class TeachPanel:
     record: viser.GuiButtonHandle
     stop: viser.GuiButtonHandle
     state: viser.GuiMarkdownHandle
+    guiding: viser.GuiDropdownHandle
+    nudge: viser.GuiButtonGroupHandle
+    nudge_step_mm: viser.GuiNumberHandle
     demos: viser.GuiMarkdownHandle
     selected: viser.GuiDropdownHandle
     keep: viser.GuiCheckboxHandle
@@ -62,11 +86,17 @@ def _empty_plot(gui: viser.GuiApi, title: str, labels: tuple[str, ...], colors: 
 
 
 def build(gui: viser.GuiApi) -> TeachPanel:
-    gui.add_markdown("Drag the **gizmo at the tool**: a spring pulls the tool toward your hand. "
-                     "**Record**, push into the fixture, **Stop**.")
+    gui.add_markdown(STEPS)
     record = gui.add_button("Record", color="red", icon=viser.Icon.PLAYER_RECORD)
     stop = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP, disabled=True)
     state = gui.add_markdown("Not recording.")
+    guiding = gui.add_dropdown("Guiding", options=MODES, initial_value=MODES[0],
+                               hint="Like a robot's hand-guiding: where the hand may move. The "
+                                    "gizmo shows only the handles the mode allows.")
+    nudge = gui.add_button_group("Nudge", options=tuple(n[0] for n in NUDGES),
+                                 hint="Move the hand by one step (keys J/L, K/I, PageDown/PageUp).")
+    nudge_step_mm = gui.add_number("Nudge step [mm]", initial_value=5.0, min=0.5, max=50.0,
+                                   step=0.5)
     demos = gui.add_markdown("No demonstrations yet.")
     selected = gui.add_dropdown("Demonstration", options=(NO_DEMO,), initial_value=NO_DEMO)
     keep = gui.add_checkbox("Keep for learning", initial_value=True)
@@ -78,8 +108,8 @@ def build(gui: viser.GuiApi) -> TeachPanel:
                              tuple(hex_color(c) for c in (RED, GREEN, BLUE, INK)), "N")
     speed_plot = _empty_plot(gui, "tool speed [m/s]", ("|v|", "contact"),
                              (hex_color(GREEN), hex_color(ORANGE)), "m/s")
-    return TeachPanel(record, stop, state, demos, selected, keep, rerun, delete, force_plot,
-                      speed_plot)
+    return TeachPanel(record, stop, state, guiding, nudge, nudge_step_mm, demos, selected, keep,
+                      rerun, delete, force_plot, speed_plot)
 
 
 def wire(panel: TeachPanel, submit: Callable[[Intent], None]) -> None:
@@ -94,20 +124,76 @@ def wire(panel: TeachPanel, submit: Callable[[Intent], None]) -> None:
         Kind.KEEP, KeepFlag(panel.selected.value, bool(panel.keep.value)))))
     panel.rerun.on_click(lambda e: submit(Intent(Kind.RERUN, picked(), e.client)))
     panel.delete.on_click(lambda e: submit(Intent(Kind.DISCARD, picked())))
+    panel.guiding.on_update(lambda e: submit(Intent(Kind.GUIDE, GuideChoice(
+        str(panel.guiding.value)), e.client)))
+    panel.nudge.on_click(lambda e: submit(nudge_intent(panel, str(panel.nudge.value), e.client)))
+
+
+def nudge_intent(panel: TeachPanel, label: str, client=None) -> Intent:
+    """The NUDGE of button ``label`` with the step shown now."""
+    _, axis, sign = next(n for n in NUDGES if n[0] == label)
+    return Intent(Kind.NUDGE, Nudge(axis, sign, float(panel.nudge_step_mm.value) / 1000.0), client)
+
+
+def add_nudge_keys(gui: viser.GuiApi, panel: TeachPanel, submit: Callable[[Intent], None]) -> None:
+    """Keyboard nudges (:data:`NUDGE_KEYS`, none of them a camera key of viser's) in the page's
+    command palette."""
+    for label, key in NUDGE_KEYS.items():
+        cmd = gui.add_command(f"Nudge the hand {label}", hotkey=key, icon=viser.Icon.ARROWS_MOVE)
+        cmd.on_trigger(lambda e, label=label: submit(nudge_intent(panel, label, e.client)))
 
 
 # ---- what the tab shows ---------------------------------------------------------------------
-def demo_table(rows: list[tuple[str, bool, float, int]], last: int = 6) -> str:
-    """Markdown summary and the ``last`` rows of (name, kept, duration [s], samples in contact)."""
-    if not rows:
+def _fmt_row(name: str, kept: bool, v: DemoVerdict) -> str:
+    r = v.report
+    contact = f"{r.contact_s:.1f} s" if r.n_contact_samples else "—"
+    slides = f"{1e3 * r.sliding_speed_m_per_s:.0f} mm/s" if r.moving_s > 0 else "—"
+    to_goal = "?" if v.goal_distance_m is None else f"{1e3 * v.goal_distance_m:.0f} mm"
+    verdict = f"**{v.verdict}**" if v.verdict != "good" else "good"
+    if r.n_contact_samples and r.rest_end_s >= 0.5:
+        verdict += f", rest {r.rest_end_s:.1f} s left out"
+    return f"| {'✓' if kept else '✗'} | {name} | {contact} | {slides} | {to_goal} | {verdict} |"
+
+
+def demo_table(names, kept, verdicts: list[DemoVerdict], last: int = 6) -> str:
+    """Markdown summary and the ``last`` rows: kept, name, time in contact, sliding speed,
+    distance of the end from the goal, verdict (and the rest before Stop the learner leaves
+    out)."""
+    if not names:
         return "No demonstrations yet."
-    n_kept = sum(1 for r in rows if r[1])
-    lines = [f"**{len(rows)}** demonstrations, **{n_kept}** kept"
-             + (f" (the last {last} below; pick any in the list)" if len(rows) > last else ""),
-             "", "| | demo | s | contact samples |", "|---|---|---|---|"]
-    for name, kept, dur, nc in rows[-last:]:
-        lines.append(f"| {'✓' if kept else '✗'} | {name} | {dur:.1f} | {nc} |")
+    n_kept = sum(1 for k in kept if k)
+    n_good = sum(1 for k, v in zip(kept, verdicts) if k and v.verdict == "good")
+    lines = [f"**{len(names)}** demonstrations, **{n_kept}** kept, **{n_good}** kept and good"
+             + (f" (the last {last} below; pick any in the list)" if len(names) > last else ""),
+             "", "| | demo | in contact | slides at | end to goal | verdict |",
+             "|---|---|---|---|---|---|"]
+    rows = list(zip(names, kept, verdicts))[-last:]
+    lines += [_fmt_row(n, k, v) for n, k, v in rows]
     return "\n".join(lines)
+
+
+def stop_hint(name: str, v: DemoVerdict, n_good: int) -> str:
+    """What the tab says after Stop: the verdict of ``name`` and what to do next."""
+    r = v.report
+    if v.verdict == NO_CONTACT:
+        return (f"**{name}: no contact**, it never pushed into the fixture (not kept). Record "
+                "again and drag the hand down until the readout says **in contact**.")
+    if v.verdict == NO_SLIDING:
+        return (f"**{name}: no sliding**, the tool moved {1e3 * r.path_length_m:.0f} mm in "
+                "contact (not kept). Start over the opening but off its middle and push down, so "
+                "that the tip slides along a wall to the bottom.")
+    rest = (f" The {r.rest_end_s:.1f} s of rest before Stop are left out." if
+            r.rest_end_s >= 0.5 else "")
+    if v.verdict == NOT_REACHED:
+        return (f"**{name}: did not reach the goal**: it ended {1e3 * v.goal_distance_m:.0f} mm "
+                "from it, stuck on the way (kept). Pull the hand further down (a stronger push), "
+                "or tick **X-ray fixture** to see the tip; discard it if it stays stuck." + rest)
+    head = f"**{name} is good**: slid at {1e3 * r.sliding_speed_m_per_s:.0f} mm/s.{rest} "
+    if n_good >= GOOD_ENOUGH:
+        return head + (f"{n_good} good ones kept: open the **Learn** tab and press **Learn** "
+                       "(or teach more).")
+    return head + (f"{n_good} of {GOOD_ENOUGH} good ones: lift the hand (drag the blue arrow "
+                   "up), move it over another part of the opening, **Record** again.")
 
 
 def sample_velocity(x: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -152,8 +238,12 @@ def show(studio: Studio) -> None:
     recording = s.recording is not None
     assign(panel.record, "disabled", recording)
     assign(panel.stop, "disabled", not recording)
-    assign(panel.state, "content", s.teach_message)
-    assign(panel.demos, "content", demo_table(store.rows()))
+    away = ("  \n*The hand's gizmo is away while the replay start is shown (Replay tab, Move the "
+            "start): press Record or drag the pen to get it back.*" if s.placing_start else "")
+    assign(panel.state, "content", s.teach_message + away)
+    assign(panel.demos, "content", demo_table([d.name for d in store.demos], store.kept,
+                                              store.verdicts))
+    assign(panel.guiding, "value", s.guiding.mode)
     names = tuple(d.name for d in store.demos) or (NO_DEMO,)
     i = store.index_of(s.selected_demo)
     # the value first, then the options (which would reset a value they do not hold); a value
@@ -203,17 +293,22 @@ def start_recording(studio: Studio, name: str, meta: dict) -> None:
 def finish_recording(studio: Studio, client=None) -> None:
     """Stop the recording under way and save it into the working session (unless too short)."""
     s = studio.state
-    rec, s.recording, s.rerun = s.recording, None, None
+    rec, rerun, s.recording, s.rerun = s.recording, s.rerun, None, None
     s.dirty.add(Panel.TEACH)
+    if rerun is not None:  # the recorded path let go of the arm: the hand takes it again
+        hand.follow_tool(studio)
     if rec is None:
         return
     demo = studio.world.stop_recording(rec.name, rec.meta)
     if demo is None:
         s.teach_message = "Too short: nothing recorded."
         return
-    i = s.store.add(demo)  # saved to disk now
-    s.teach_message = (f"Saved **{demo.name}** ({demo.duration:.1f} s, "
-                       f"{int(s.store.masks[i].sum())} samples in contact).")
+    i = s.store.add(demo, kept=None)  # saved to disk now; unkept if no contact or sliding
+    v = s.store.verdicts[i]
+    n_good = sum(1 for k, vd in zip(s.store.kept, s.store.verdicts) if k and vd.verdict == "good")
+    s.teach_message = (f"Saved {demo.name} ({demo.duration:.1f} s, "
+                       f"{int(s.store.masks[i].sum())} samples in contact).  \n"
+                       + stop_hint(demo.name, v, n_good))
     s.selected_demo = demo.name
     sessions.refresh_session_list(studio)  # the working session appears there
 
@@ -236,6 +331,9 @@ def on_record(studio: Studio, intent: Intent) -> None:
     s = studio.state
     if s.recording is not None or s.replay is not None:
         return
+    if s.placing_start:  # teaching: the hand's gizmo again
+        s.placing_start = False
+        s.dirty |= {Panel.REPLAY, Panel.TEACH}
     start_recording(studio, s.store.next_name(), {})
 
 

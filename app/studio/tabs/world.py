@@ -1,9 +1,14 @@
 """The always-visible top of the control panel: the status line, the scene picker, friction and
-tilt, pause/step/reset, live readouts of the forces and the speed.
+tilt (funnels only), pause/step/reset, the view (X-ray fixture, Frame fixture), live readouts of
+the forces, the speed, the tip's position and distance to the goal, and contact.
+
+Contact is shown as the learner reads it, from the force (|f| above 2 N, below 1 N it ends: the
+hysteresis of :class:`learner.segmentation.SegmentationConfig`), and, labelled apart, as the
+simulator knows it (a touching geom), which a real robot would not have.
 
 Intents: SCENE (a new fixture, with its default tilt), WORLD_PARAMS (friction or tilt: the world
-is rebuilt), PAUSE, STEP, RESET. The demonstrations are kept across a rebuild, so one can be
-re-run in the changed world.
+is rebuilt), PAUSE, STEP, RESET, XRAY, FRAME. The demonstrations are kept across a rebuild, so one
+can be re-run in the changed world; the replay outcomes of the old world are cleared.
 """
 
 from __future__ import annotations
@@ -14,10 +19,17 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 import viser
 
-from ..intents import Intent, Kind, Pause, SceneChoice, WorldParams
+from learner.segmentation import SegmentationConfig
+
+from .. import hand
+from ..intents import Intent, Kind, Pause, SceneChoice, Toggle, WorldParams
 from ..state import Panel
 from ..widgets import assign
 from ..world_link import scene_defaults
+
+CONTACT_ON_N = SegmentationConfig().on_threshold_n  # [N] the learner's contact threshold
+CONTACT_OFF_N = SegmentationConfig().off  # [N] and where its contact ends
+CAMERA_FOV_RAD = 0.9  # the default view's vertical field of view (about 52°)
 
 if TYPE_CHECKING:
     from ..studio import Studio
@@ -34,6 +46,8 @@ class WorldPanel:
     paused: viser.GuiCheckboxHandle
     step: viser.GuiButtonHandle
     reset: viser.GuiButtonHandle
+    xray: viser.GuiCheckboxHandle
+    frame: viser.GuiButtonHandle
     readouts: viser.GuiMarkdownHandle
 
 
@@ -42,11 +56,24 @@ class Readouts:
     hand_N: np.ndarray  # (3,) the hand's force on the arm
     wrist_N: np.ndarray  # (3,) the wrist sensor's force
     velocity_m_per_s: np.ndarray  # (3,) the tool's velocity
+    tip_m: np.ndarray | None = None  # (3,) the tool tip
+    goal_distance_m: float | None = None  # the tip from the (simulated) goal
+    contact_by_force: bool = False  # as the learner reads it
+    contact_simulator: bool = False  # the simulator's flag
 
 
 def build(gui: viser.GuiApi, scene_names: tuple[str, ...], scene: str) -> WorldPanel:
+    """The status line, the live readouts and the view on top; the world's settings in a folder
+    (closed at first, so that the Teach tab's buttons are in view)."""
     status = gui.add_markdown("**Comply** · starting…")
-    with gui.add_folder("World"):
+    readouts = gui.add_markdown(format_readouts(None))
+    xray = gui.add_checkbox("X-ray fixture", initial_value=False,
+                            hint="Draw the fixture see-through, to watch the tip inside it.")
+    frame = gui.add_button("Frame fixture", icon=viser.Icon.FOCUS_CENTERED, color="gray",
+                           hint="Back to the default view: the fixture and the tool.")
+    reset = gui.add_button("Reset arm", icon=viser.Icon.REFRESH, color="gray",
+                           hint="The arm at rest with the tip over the middle of the opening.")
+    with gui.add_folder("World: scene, friction, pause", expand_by_default=False):
         scene_dd = gui.add_dropdown("Scene", options=scene_names, initial_value=scene,
                                     hint="The fixture to teach on; changing it resets the arm.")
         friction = gui.add_slider("Friction μ", min=0.0, max=1.0, step=0.05, initial_value=0.25,
@@ -56,9 +83,8 @@ def build(gui: viser.GuiApi, scene_names: tuple[str, ...], scene: str) -> WorldP
         paused = gui.add_checkbox("Pause physics", initial_value=False)
         step = gui.add_button("Step", hint="Advance the paused physics by one step.",
                               icon=viser.Icon.PLAYER_TRACK_NEXT)
-        reset = gui.add_button("Reset arm", icon=viser.Icon.REFRESH)
-        readouts = gui.add_markdown(format_readouts(None))
-    return WorldPanel(status, scene_dd, friction, tilt, paused, step, reset, readouts)
+    return WorldPanel(status, scene_dd, friction, tilt, paused, step, reset, xray, frame,
+                      readouts)
 
 
 def wire(panel: WorldPanel, submit: Callable[[Intent], None]) -> None:
@@ -75,25 +101,56 @@ def wire(panel: WorldPanel, submit: Callable[[Intent], None]) -> None:
     panel.paused.on_update(lambda e: submit(Intent(Kind.PAUSE, Pause(bool(panel.paused.value)))))
     panel.step.on_click(lambda e: submit(Intent(Kind.STEP)))
     panel.reset.on_click(lambda e: submit(Intent(Kind.RESET, client=e.client)))
+    panel.xray.on_update(lambda e: submit(Intent(Kind.XRAY, Toggle(bool(panel.xray.value)))))
+    panel.frame.on_click(lambda e: submit(Intent(Kind.FRAME, client=e.client)))
 
 
 def show(studio: Studio) -> None:
-    """The scene picker and the tilt slider as the world is (after a new scene)."""
+    """The scene picker, the tilt slider (shown for funnels only) and X-ray as the world is."""
     panel, world = studio.gui.world, studio.world
     assign(panel.scene, "value", world.name)
-    if "tilt_deg" in world.params:
+    funnel = "tilt_deg" in world.params
+    if funnel:
         assign(panel.tilt, "value", float(world.params["tilt_deg"]))
+    assign(panel.tilt, "visible", funnel)
+    assign(panel.xray, "value", studio.state.xray)
 
 
 def format_readouts(r: Readouts | None) -> str:
-    """Live values as a small table."""
+    """Live values as a few short lines."""
     if r is None:
         return "hand — N · wrist — N · speed — m/s"
     hn = float(np.linalg.norm(r.hand_N))
     wn = float(np.linalg.norm(r.wrist_N))
     sp = float(np.linalg.norm(r.velocity_m_per_s))
-    return (f"hand (red) **{hn:.1f} N** · wrist (blue) **{wn:.1f} N** · "
-            f"speed (green) **{sp:.3f} m/s**")
+    lines = [f"hand (red) **{hn:.1f} N** · wrist (blue) **{wn:.1f} N** · "
+             f"speed (green) **{1e3 * sp:.0f} mm/s**"]
+    if r.tip_m is not None:
+        x, y, z = (1e3 * float(v) + 0.0 for v in np.round(r.tip_m, 3))
+        to_goal = ("" if r.goal_distance_m is None else
+                   f" · **{1e3 * r.goal_distance_m:.1f} mm** from the goal")
+        lines.append(f"tip ({x:.0f}, {y:.0f}, {z:.0f}) mm{to_goal}")
+        touch = ("**in contact**" if r.contact_by_force else "no contact")
+        sim = "touching" if r.contact_simulator else "not touching"
+        lines.append(f"{touch} (force {wn:.1f} N, learner's threshold {CONTACT_ON_N:g} N) · "
+                     f"simulator: {sim}")
+    return "  \n".join(lines)
+
+
+def contact_by_force(was: bool, wrist_N: np.ndarray) -> bool:
+    """Contact as the learner reads it, with its hysteresis: on above CONTACT_ON_N, off below
+    CONTACT_OFF_N."""
+    f = float(np.linalg.norm(wrist_N))
+    return f >= CONTACT_OFF_N if was else f > CONTACT_ON_N
+
+
+def aim_camera(client, studio: Studio) -> None:
+    """``client``'s camera to the default view of the world (:meth:`WorldLink.camera`)."""
+    position, look_at = studio.world.camera()
+    client.camera.up_direction = (0.0, 0.0, 1.0)
+    client.camera.fov = CAMERA_FOV_RAD
+    client.camera.position = position
+    client.camera.look_at = look_at
 
 
 def status_line(studio: Studio) -> str:
@@ -115,6 +172,8 @@ def change_scene(studio: Studio, name: str, friction: float) -> None:
         params["tilt_deg"] = float(defaults["tilt_deg"])
     studio.rebuild_world(name, **params)
     studio.state.dirty |= {Panel.WORLD, Panel.LEARN}  # the picker, the tilt; the spec's origin
+    for client in studio.server.get_clients().values():  # a new fixture: look at it
+        aim_camera(client, studio)
 
 
 def on_scene(studio: Studio, intent: Intent) -> None:
@@ -146,8 +205,21 @@ def on_reset(studio: Studio, intent: Intent) -> None:
     """The arm at home; a recording under way is saved first, a replay under way ends."""
     studio.end_activity()
     studio.world.reset()
-    studio.hand.move_to(studio.world.tool_position())
+    hand.follow_tool(studio)
+
+
+def on_xray(studio: Studio, intent: Intent) -> None:
+    studio.state.xray = bool(intent.payload.on)
+    studio.state.dirty.add(Panel.WORLD)
+
+
+def on_frame(studio: Studio, intent: Intent) -> None:
+    """The asking tab (every tab, from Python) looks at the fixture again."""
+    clients = ([intent.client] if intent.client is not None
+               else list(studio.server.get_clients().values()))
+    for client in clients:
+        aim_camera(client, studio)
 
 
 HANDLERS = {Kind.SCENE: on_scene, Kind.WORLD_PARAMS: on_params, Kind.PAUSE: on_pause,
-            Kind.STEP: on_step, Kind.RESET: on_reset}
+            Kind.STEP: on_step, Kind.RESET: on_reset, Kind.XRAY: on_xray, Kind.FRAME: on_frame}
