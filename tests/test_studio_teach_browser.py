@@ -3,7 +3,8 @@
 One test teaches four demonstrations on the funnel by dragging the hand gizmo's arrows with
 ``page.mouse`` (aimed with :func:`tools.browser.project` and the tab's own camera): over the
 opening off its middle, down into the funnel until the tip slides to the bottom, a rest in contact
-there, Stop, lift, move over the next quarter of the opening. Then it presses Learn and Replay in
+there, Stop, lift, move over the next quarter of the opening with the on-screen nudge buttons
+(a drag costs a loaded machine's software WebGL a minute; a click does not). Then it presses Learn and Replay in
 the page, moves the replay start off the middle of the opening with the start gizmo, and waits
 for the page to report SUCCESS. No Python intent is submitted; the studio's state is only read
 (to wait on the physics and to check the figures afterwards).
@@ -32,13 +33,14 @@ if not chromium_available() and not os.environ.get("CI"):
     pytest.skip(f"{CHROMIUM} is missing (apt-get install -y chromium); CI never skips",
                 allow_module_level=True)
 
-TIMEOUT_MS = 120_000
+TIMEOUT_MS = 300_000  # [ms] generous: software WebGL on a loaded 2-core machine draws <1 frame/s
 WIDTH, HEIGHT = 960, 600
 PANEL_PX = 420  # the control panel covers the page's right edge: aim left of it
 OFFSET_M = 0.02  # each start: this far off the opening's middle along x and y
 PUSH_BELOW_GOAL_M = 0.06  # the hand goes this far below the goal: ~18 N of spring at the bottom
 REST_S = 2.0  # [s] of simulated rest in contact before Stop
 SHOTS = os.environ.get("COMPLY_TEACH_SHOTS")
+T0 = [time.monotonic()]  # when the test began (for the drags' log)
 
 
 @pytest.fixture(scope="module")
@@ -99,7 +101,7 @@ def press(page, role: str, name: str, exact: bool = False) -> None:
         loc.dispatch_event("click")
 
 
-def drag(page, camera, grip_m, to_m, moves: int = 8) -> None:
+def drag(page, camera, grip_m, to_m, moves: int = 5) -> None:
     """Bring the mouse onto the world point ``grip_m``, press, move it in steps to where
     ``to_m`` projects, release: a person's drag. (Chromium handles one input event per frame it
     draws, so on a loaded machine with software WebGL every step can take seconds.)"""
@@ -133,28 +135,44 @@ def drag_hand(page, studio, camera, axis: int, distance_m: float, tries: int = 3
     for attempt in range(tries):
         drag(page, camera, grip, grip + step)
         try:
-            wait_for(lambda: np.linalg.norm(studio.world.anchor() - hand) > 1e-4, 30,
+            wait_for(lambda: np.linalg.norm(studio.world.anchor() - hand) > 1e-4, 120,
                      what="the grab to take the hand")
             break
         except TimeoutError:
             print(f"  (the grab on the {'xyz'[axis]} arrow took nothing: again)", flush=True)
     wait_for(lambda: abs(studio.world.anchor()[axis] - want) < 0.35 * abs(distance_m) + 0.002,
-             60, what=f"the hand to move {distance_m:+.3f} m along {'xyz'[axis]}")
+             240, what=f"the hand to move {distance_m:+.3f} m along {'xyz'[axis]}")
+    print(f"    drag {'xyz'[axis]} {1e3 * distance_m:+.0f} mm done at "
+          f"{time.monotonic() - T0[0]:.1f} s", flush=True)
     off = np.delete(studio.world.anchor() - hand, axis)
     assert np.all(np.abs(off) < 1e-6), f"a drag along {'xyz'[axis]} moved the hand by {off}"
 
 
+def nudge(page, studio, axis: int, distance_m: float) -> None:
+    """Move the hand ``distance_m`` along world axis ``axis`` with the Teach tab's on-screen
+    nudge buttons (5 mm a click, the default step), as a person placing it finely would."""
+    label = ("+" if distance_m > 0 else "−") + "xyz"[axis]
+    want = studio.world.anchor()[axis] + distance_m
+    for _ in range(int(round(abs(distance_m) / 0.005))):
+        press(page, "button", label, exact=True)
+    wait_for(lambda: abs(studio.world.anchor()[axis] - want) < 1e-4, 240,
+             what=f"the nudges {label} to arrive")
+    print(f"    nudge {label} {1e3 * distance_m:+.0f} mm done at {time.monotonic() - T0[0]:.1f} s",
+          flush=True)
+
+
 def sim_wait(studio, seconds: float) -> None:
     t0 = studio.world.time
-    wait_for(lambda: studio.world.time - t0 >= seconds, 120, what="the physics to run")
+    wait_for(lambda: studio.world.time - t0 >= seconds, 240, what="the physics to run")
 
 
 def test_a_person_teaches_the_funnel_by_hand_and_the_replay_succeeds(page, studio):
     from learner import judge
 
     step = Steps(page)
+    T0[0] = step.t0
     client = next(iter(studio.server.get_clients().values()))
-    wait_for(lambda: client.camera.image_height == HEIGHT, 60, what="the camera to report")
+    wait_for(lambda: client.camera.image_height == HEIGHT, 240, what="the camera to report")
     scene = {"x": 0, "y": 160, "width": WIDTH - PANEL_PX, "height": HEIGHT - 160}  # no notice
     wait_for(lambda: canvas_is_drawn(page.screenshot(clip=scene, timeout=TIMEOUT_MS)), 120,
              interval_s=1.0, what="the scene to be drawn")
@@ -166,7 +184,7 @@ def test_a_person_teaches_the_funnel_by_hand_and_the_replay_succeeds(page, studi
 
     corners = [(1, 1), (-1, 1), (-1, -1), (1, -1)]  # the four quarters of the opening
     drag_hand(page, studio, cam, 0, OFFSET_M)  # from the middle to the first start
-    drag_hand(page, studio, cam, 1, OFFSET_M)
+    nudge(page, studio, 1, OFFSET_M)
     for i, (sx, sy) in enumerate(corners):
         n = len(studio.state.store)
         press(page, "button", "Record")
@@ -175,12 +193,12 @@ def test_a_person_teaches_the_funnel_by_hand_and_the_replay_succeeds(page, studi
         drag_hand(page, studio, cam, 2, goal[2] - PUSH_BELOW_GOAL_M - height)  # push down
         bottom = 0.8 * studio.world.info.tolerance  # the funnel's floor is a 6 mm disc
         wait_for(lambda: studio.world.goal_distance(studio.world.tool_position()) < bottom
-                 and studio.state.force_contact, 60, what="the tip at the bottom, in contact")
+                 and studio.state.force_contact, 240, what="the tip at the bottom, in contact")
         page.get_by_text("in contact").first.wait_for(timeout=TIMEOUT_MS)
         sim_wait(studio, REST_S)  # resting in contact, pushing, as people do before Stop
         step(f"demo {i + 1} at the bottom")
         press(page, "button", "Stop")
-        wait_for(lambda: len(studio.state.store) == n + 1, 60, what="the demonstration saved")
+        wait_for(lambda: len(studio.state.store) == n + 1, 240, what="the demonstration saved")
         page.get_by_text(f"demo{i + 1:02d} is good").first.wait_for(timeout=TIMEOUT_MS)
         page.get_by_text("left out").first.wait_for(timeout=TIMEOUT_MS)  # the rest, in the list
         step(f"demo {i + 1} stopped", show="kept and good")
@@ -188,9 +206,9 @@ def test_a_person_teaches_the_funnel_by_hand_and_the_replay_succeeds(page, studi
             drag_hand(page, studio, cam, 2, height - studio.world.anchor()[2])  # lift
             nx, ny = corners[i + 1]
             if nx != sx:
-                drag_hand(page, studio, cam, 0, (nx - sx) * OFFSET_M)
+                nudge(page, studio, 0, (nx - sx) * OFFSET_M)
             if ny != sy:
-                drag_hand(page, studio, cam, 1, (ny - sy) * OFFSET_M)
+                nudge(page, studio, 1, (ny - sy) * OFFSET_M)
     page.get_by_text("Learn tab").first.wait_for(timeout=TIMEOUT_MS)  # the hint says what next
     step("four taught", show="kept and good")
 
@@ -210,11 +228,11 @@ def test_a_person_teaches_the_funnel_by_hand_and_the_replay_succeeds(page, studi
 
     press(page, "tab", "Replay")
     page.get_by_role("checkbox", name="Move the start").check()
-    wait_for(lambda: studio.start_gizmo.visible and not studio.hand.gizmo.visible, 60,
+    wait_for(lambda: studio.start_gizmo.visible and not studio.hand.gizmo.visible, 240,
              what="the start gizmo instead of the hand's")
     start = np.array(studio.start_gizmo.position, dtype=float)
     drag(page, cam, start + [0.06, 0.0, 0.0], start + [0.08, 0.0, 0.0])  # its x arrow, +2 cm
-    wait_for(lambda: studio.start_gizmo.position[0] > start[0] + 0.012, 60,
+    wait_for(lambda: studio.start_gizmo.position[0] > start[0] + 0.012, 240,
              what="the start gizmo to move")
     step("start moved")
     press(page, "button", "Replay", exact=True)
