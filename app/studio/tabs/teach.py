@@ -45,7 +45,8 @@ if TYPE_CHECKING:
 NO_DEMO = "(none)"
 GOOD_ENOUGH = 4  # good kept demonstrations before the hint says: Learn
 STEPS = ("**How to teach** (a few minutes)\n\n"
-         "1. Press **Record**.\n"
+         "1. Move the hand about 2 cm off the middle of the opening (drag the red or green "
+         "arrow, or **Nudge**: a wall must guide the tip), then press **Record**.\n"
          "2. Drag the hand down into the fixture: grab the **blue arrow under the pen** (or the "
          "pen itself) and pull it down. The spring pulls the tip after it; the walls guide it to "
          "the bottom (tick **X-ray fixture** above to see the tip inside).\n"
