@@ -216,7 +216,8 @@ def learn_now(studio: Studio, client=None, announce: bool = True) -> None:
         extra = f", {left_out} left out (see the warnings)" if left_out else ""
         doubt = f"; {len(spec.warnings)} warning(s)" if spec.warnings and not left_out else ""
         studio.notify("Learned", f"θ = {spec.theta:.2f} → {spec.n_compliant_axes} compliant "
-                      f"axes from {len(used)} demonstrations{extra}{doubt}", client=client)
+                      f"axes from {len(used)} demonstrations{extra}{doubt}. Next: the **Replay** "
+                      "tab, press **Replay**.", client=client)
 
 
 # ---- handlers (run in the loop thread) ------------------------------------------------------
