@@ -142,6 +142,9 @@ def drag_hand(page, studio, camera, axis: int, distance_m: float, tries: int = 3
             print(f"  (the grab on the {'xyz'[axis]} arrow took nothing: again)", flush=True)
     wait_for(lambda: abs(studio.world.anchor()[axis] - want) < 0.35 * abs(distance_m) + 0.002,
              240, what=f"the hand to move {distance_m:+.3f} m along {'xyz'[axis]}")
+    # the drag's end has arrived: no late update of the gizmo (which carries all of its
+    # position) can overwrite a nudge that follows
+    wait_for(lambda: studio.hand.driver is None, 240, what="the drag to end")
     print(f"    drag {'xyz'[axis]} {1e3 * distance_m:+.0f} mm done at "
           f"{time.monotonic() - T0[0]:.1f} s", flush=True)
     off = np.delete(studio.world.anchor() - hand, axis)
