@@ -61,12 +61,13 @@ def main(argv: list[str] | None = None) -> int:
         studio = Studio(port=0, sessions_dir=Path(tmp))
         try:
             with browser_page(studio.url, args.width, args.height) as page:
-                page.get_by_text("Comply").first.wait_for(timeout=60_000)
+                page.set_default_timeout(300_000)  # a loaded machine draws <1 frame/s
+                page.get_by_text("Comply").first.wait_for(timeout=300_000)
                 if not args.plain:
                     prepare_learned(studio)
                     studio.gui.world.xray.value = True  # a click: see the arrows inside
                     page.get_by_role("tab", name=args.tab).click()
-                    page.get_by_text("θ =").first.wait_for(timeout=30_000)
+                    page.get_by_text("θ =").first.wait_for(timeout=300_000)
                 close = page.locator("button.mantine-Notification-closeButton")
                 for i in range(close.count()):  # the "software WebGL" notice
                     close.nth(i).dispatch_event("click")
