@@ -39,7 +39,7 @@ from ..intents import (Intent, Kind, ReadFailed, SaveAnswer, SessionChoice, Sess
 from ..state import Panel, SavePrompt
 from ..widgets import assign
 from ..world_link import scene_names
-from . import world
+from . import replay, world
 
 if TYPE_CHECKING:
     from ..studio import Studio
@@ -368,6 +368,8 @@ def on_session_read(studio: Studio, intent: Intent) -> None:
     s.store = DemoStore.adopt(r.folder, r.scene, r.demos, r.kept, r.masks)
     s.spec, s.theta_batches = r.spec, r.theta_batches
     s.selected_demo = r.demos[-1].name if r.demos else None
+    s.teach_message = "Not recording."  # what belonged to the old session goes
+    replay.clear(studio)
     s.dirty |= {Panel.TEACH, Panel.LEARN, Panel.SESSIONS}
     refresh_session_list(studio, select=r.list_label)
     note = f" ({r.note})" if r.note else ""
