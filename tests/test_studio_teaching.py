@@ -337,17 +337,26 @@ def test_a_replay_shows_its_progress_and_a_new_world_clears_its_outcomes(studio)
 
 
 def test_loading_a_session_clears_the_old_outcomes_and_messages(studio):
+    import shutil
+    import time
+
+    from app.studio import EXAMPLES_DIR
+    from app.studio.intents import SessionChoice
     from app.studio.state import ReplayOutcome
     from app.studio.tabs import sessions
-    from learner.session import load_session
-    from app.studio import EXAMPLES_DIR
 
     s = studio.state
     s.outcomes.append(ReplayOutcome(True, False, "old", np.zeros(3), np.zeros((2, 3))))
     s.teach_message = "Saved demo07 (old)."
-    session = load_session(EXAMPLES_DIR / "funnel")
-    sessions.apply_session(studio, session, None, "funnel")
+    shutil.copytree(EXAMPLES_DIR / "funnel", studio.sessions_dir / "funnel")
+    sessions.refresh_session_list(studio, select="funnel")
+    studio.submit(Intent(Kind.LOAD, SessionChoice("funnel")))
+    deadline = time.monotonic() + 120  # read and learned off the loop (session_reader)
+    while time.monotonic() < deadline and len(s.store) != 30:
+        studio.tick(1 / 60, draw=False)
+        time.sleep(0.02)
     studio.refresh_panels()
+    assert len(s.store) == 30
     assert not s.outcomes and s.teach_message == "Not recording."
     assert "No replay yet" in studio.gui.replay.outcome.content
     assert all(v.verdict == "good" for v in s.store.verdicts)  # judged in their own scene
