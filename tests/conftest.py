@@ -35,7 +35,7 @@ def funnel_all_around(rng):
             for i, a in enumerate(np.linspace(0, 2 * np.pi, 8, endpoint=False))]
 
 
-def run_comply(*args: str, cwd=None) -> subprocess.CompletedProcess:
-    """Run the ``comply`` command line in a fresh interpreter."""
+def run_comply(*args: str, cwd=None, timeout: float = 300) -> subprocess.CompletedProcess:
+    """Run the ``comply`` command line in a fresh interpreter (``timeout`` [s])."""
     return subprocess.run([sys.executable, "-m", "app.cli", *map(str, args)], capture_output=True,
-                          text=True, cwd=cwd, timeout=300)
+                          text=True, cwd=cwd, timeout=timeout)

@@ -17,7 +17,9 @@ from conftest import run_comply
 @pytest.fixture(scope="module")
 def bench_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
-    r = run_comply("bench", "--tiny", "--out", out / "report", "--rerun", out / "rrd")
+    # ~4 min at a load of 7 on 2 cores (every section, the 6-D one included): a generous limit
+    r = run_comply("bench", "--tiny", "--out", out / "report", "--rerun", out / "rrd",
+                   timeout=900)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     return out, r
 
@@ -130,6 +132,60 @@ def test_report_and_figures_are_written(bench_run, results):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "Table I" in r.stdout  # the tables are printed too
     assert list((out / "rrd").glob("*.rrd"))
+
+
+def test_six_d_section_learns_both_parts_and_replays_three_wrists(bench_run, results):
+    # issue 14's measurement as a section of the bench: the learn part of both halves, and the
+    # same tilted starts for the learned 6-D spec, the 3-D spec's stiff wrist and a soft wrist
+    sd = results["six_d"]
+    assert sd["scene"] == "peg-in-hole" and sd["n_demos"] == 4 and sd["n_starts"] == 1
+    assert "scripted" in sd["teacher"]  # no human-like teacher starts tilted: said, not hidden
+    b, whole = sd["learn"]["batches"], sd["learn"]["all"]
+    assert b["n"] == 1 and len(b["theta_r"]) == 1
+    for key in ("direction_error_deg", "plane_error_deg", "rotational_plane_error_deg"):
+        if b[key]["mean"] is not None:
+            lo, hi = b[key]["ci95"]
+            assert 0.0 <= lo <= b[key]["mean"] <= hi <= 180.0
+    for key in ("translational_two_axes", "rotational_two_axes"):
+        assert b[key]["n"] == 1 and b[key]["success"] in (0, 1) and len(b[key]["ci95"]) == 2
+    assert whole["n_demos"] == 4 and whole["n"] in (0, 1, 2) and whole["n_rot"] in (0, 1, 2)
+    assert whole["d"] < 30.0  # the peg is pushed down the hole's axis
+    assert set(sd["controllers"]) == {"learned_6d", "3d_stiff_wrist", "soft_wrist"}
+    starts = set()
+    for key, c in sd["controllers"].items():
+        w = c["went_in"]
+        assert w["n"] == 1 and w["success"] in (0, 1)
+        lo, hi = w["ci95"]
+        assert lo <= w["success_rate"] <= hi
+        assert c["peak_force_n"]["max"] >= c["peak_force_n"]["mean"] > 0.0
+        assert c["peak_torque_nm"]["max"] >= c["peak_torque_nm"]["mean"] >= 0.0
+        assert c["tilt_left_deg"]["mean"] >= 0.0
+        starts.add(len(c["starts"]))
+    assert starts == {1}
+    out, r = bench_run
+    report = (out / "report" / "report.md").read_text()
+    assert "## 6-D, peg-in-hole: what the learner found" in report
+    assert "## 6-D, peg-in-hole: tilted starts, three wrists" in report
+    assert "6-D, peg-in-hole" in r.stdout
+
+
+def test_six_d_replay_table_reads_its_results():
+    # python -m app.bench.six_d and comply bench both draw these rows (app.bench.tables)
+    from app.bench import six_d
+    from app.bench.report import md_table
+    from app.bench.tables import six_d_replay_rows
+
+    fake_c = {"label": "x", "went_in": {"success": 1, "n": 2, "success_rate": 0.5,
+                                        "ci95": [0.1, 0.9]},
+              "distance_mm": {"min": 0.1, "max": 9.0}, "peak_force_n": {"mean": 5.0, "max": 9.0},
+              "peak_torque_nm": {"mean": 0.5, "max": 1.0},
+              "tilt_left_deg": {"mean": 1.0, "std": 0.5}, "simulated_s": 3.0, "wall_s": 4.0}
+    res = {"six_d": {"scene": six_d.SCENE, "seed": 14, "n_demos": 4, "teacher": six_d.TEACHER,
+                     "teacher_tilt_max_deg": 15.0, "reached_bottom": 4, "n_starts": 2,
+                     "replay_tilt_deg": [5.0, 15.0], "controllers": {"learned_6d": fake_c}}}
+    text = md_table(six_d_replay_rows(res))
+    assert "| x | 1/2 (50% [10, 90]) | 0.1-9.0 | 5.0 (max 9.0) | 0.50 (max 1.00) |" in text
+    assert "tilted 5-15°" in text and "(Wilson" not in text.split("|")[0]
 
 
 def test_friction_sweep_marks_eq_13s_prediction(results):

@@ -76,6 +76,9 @@ class BenchConfig:
     learn_demos: int = 1000  # learning time measured over this many demonstrations
     extra_seeds: int = 2  # Table I and Fig. 5 again with seeds seed+1 .. seed+extra_seeds
     seed_demos: int = 30  # per setup and extra seed (the paper's 30)
+    six_d_demos: int = 16  # peg-in-hole: scripted demonstrations tilted up to 15° (issue 14)
+    six_d_starts: int = 24  # peg-in-hole: tilted replay starts per controller (0: no 6-D part)
+    six_d_seed: int = 14  # app.bench.six_d's default, so its script and the bench agree
     workers: int = 2
     rerun: str | None = None  # folder for Rerun recordings of the replays
     extra: dict = field(default_factory=dict)
@@ -90,7 +93,7 @@ class BenchConfig:
                            grid=5, outside_starts=8, reproduction_specs=3, spec_starts=2,
                            frictions=(0.3, 0.7, 0.95, 1.05, 1.3, 1.5), friction_starts=4,
                            aim_goal_demos=8, speed_steps=2000, speed_replays=4, learn_demos=1000,
-                           extra_seeds=1, seed_demos=8), **kw)
+                           extra_seeds=1, seed_demos=8, six_d_demos=4, six_d_starts=4), **kw)
 
     @classmethod
     def tiny(cls, **kw) -> "BenchConfig":
@@ -102,7 +105,7 @@ class BenchConfig:
                            frictions=(0.5, 1.5), friction_starts=1, friction_scenes=("funnel",),
                            aim_goal_demos=4, aim_goal_scenes=("funnel",),
                            speed_steps=300, speed_replays=2, learn_demos=40,
-                           extra_seeds=1, seed_demos=4), **kw)
+                           extra_seeds=1, seed_demos=4, six_d_demos=4, six_d_starts=1), **kw)
 
     def to_dict(self) -> dict:
         return asdict(self)

@@ -63,6 +63,18 @@ def robot_view(demo: Demonstration) -> Demonstration:
     return Demonstration(demo.t, demo.x, demo.f, None, {}, demo.name, {})
 
 
+#: The channels a robot's 6-D recording has besides t, x, f: the tool's orientation (joint
+#: encoders and kinematics) and the wrist's torque (its force-torque sensor).
+ROBOT_CHANNELS_6D = ("quat_tool", "torque_tip")
+
+
+def robot_view_6d(demo: Demonstration) -> Demonstration:
+    """:func:`robot_view` keeping the channels of :data:`ROBOT_CHANNELS_6D` (a 6-D learn)."""
+    return Demonstration(demo.t, demo.x, demo.f, None,
+                         {k: demo.channels[k] for k in ROBOT_CHANNELS_6D if k in demo.channels},
+                         demo.name, {})
+
+
 def start_group(info, start, kind: str):
     """The group of a start (3,) [m] for a batching (module docstring): ``"balanced"`` (valley:
     (side, along); funnel: quadrant 0-3), ``"one-sided"`` (valley: side; funnel: quadrant),

@@ -15,8 +15,8 @@ import numpy as np
 
 from .tables import (SECTIONS, Table, batch_size_rows, batchings_rows, contact_rows,
                      friction_rows, headline_rows, noise_rows, reproduction_rows, seeds_rows,
-                     segmentation_rows, spec_spread_rows, speed_rows, table1_rows, theta_rows,
-                     warnings_rows)
+                     segmentation_rows, six_d_learn_rows, six_d_replay_rows, spec_spread_rows,
+                     speed_rows, table1_rows, theta_rows, warnings_rows)
 
 
 # ---- console -----------------------------------------------------------------------------------
@@ -55,12 +55,19 @@ print_seeds = _printer("seeds", seeds_rows)
 print_speed = _printer("speed", speed_rows)
 
 
+def print_six_d(console, res):
+    if "six_d" in res:
+        _print(console, six_d_learn_rows(res))
+        if "controllers" in res["six_d"]:
+            _print(console, six_d_replay_rows(res))
+
+
 def print_headline(console, res):
     _print(console, headline_rows(res))
 
 
 # ---- files -------------------------------------------------------------------------------------
-def _md_table(table: Table) -> str:
+def md_table(table: Table) -> str:
     title, headers, rows, note = table
     esc = lambda s: str(s).replace("|", "\\|")  # noqa: E731
     lines = [f"## {title}", "", "| " + " | ".join(map(esc, headers)) + " |",
@@ -140,10 +147,10 @@ def write(results: dict, out: Path) -> None:
             f"{v.get('flagged_failed', 0)} failed by the teacher's flag"
             + (f", {len(v['failed'])} could not run" if v["failed"] else "") + ")"
             for k, v in results["demonstrations"].items()) + ".", ""]
-    parts.append(_md_table(headline_rows(results)))
+    parts.append(md_table(headline_rows(results)))
     for key, fn in SECTIONS:
         if key in results:
-            parts.append(_md_table(fn(results)))
+            parts.append(md_table(fn(results)))
             fig = {"direction_error": "table1", "theta": "theta"}.get(key, key)
             if fig in results["figures"]:
                 parts += [f"![{key}]({results['figures'][fig]})", ""]

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from learner.errors import ComplyError
 
-from . import parallel, plots, report
+from . import parallel, plots, report, six_d
 from .batch_size import batch_size_sweep
 from .config import PAPER, REPRODUCTION_SCENES, SETUP_BY_NAME, SETUPS, BenchConfig
 from .contact import contact_table
@@ -218,6 +218,14 @@ def run_bench(cfg: BenchConfig, out_dir: str | Path, console=None,
                 results["friction"] = fr
                 results["figures"]["friction"] = plots.friction_plot(fr, out / "friction.png").name
                 report.print_friction(console, results)
+
+        # ---- 6-D: peg-in-hole (issue 14) -------------------------------------------------------
+        if cfg.six_d_demos > 0 and cfg.six_d_starts > 0:
+            sx = sec.run("six_d", lambda: six_d.measure(cfg.six_d_demos, cfg.six_d_starts,
+                                                        cfg.six_d_seed, cfg.workers))
+            if sx:
+                results["six_d"] = sx
+                report.print_six_d(console, results)
 
         # ---- speed ------------------------------------------------------------------------------
         if specs:

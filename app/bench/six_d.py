@@ -6,7 +6,8 @@ rotation, ``comply teach --tilt-start-deg 15``), learns 3-D and 6-D specs, and p
 
 - ``learn``: the direction and axis errors of both parts against the scene's truth (d = -z,
   compliant translation and rotation both in the horizontal plane, no rotational direction),
-  over batches of 4 and for the whole set;
+  over batches of 4 and for the whole set; learned as a robot would (:func:`learn_robot`: t, x,
+  f, orientation and wrist torque, force segmentation, no contact flag);
 - ``replay``: from ``--starts`` starts over the hole tilted 5-15° about random horizontal axes,
   the same starts for every controller: the learned 6-D spec, the 3-D spec (its stiff
   orientation hold, 60 N·m/rad, at the start's tilt) and a uniformly soft wrist (the 3-D spec's
@@ -29,6 +30,12 @@ rotation, ``comply teach --tilt-start-deg 15``), learns 3-D and 6-D specs, and p
 - ``cost``: µs per physics step of the peg in the hole against the ball tip in the chamfered
   hole (both in contact, pushing; raw ``mj_step``, interleaved) and the wall time of a 6-D
   replay against its simulated time.
+
+``learn`` and ``replay`` are also the bench's 6-D section (:func:`measure`, ``results.json``
+``six_d``): their functions return data, and the script and ``comply bench`` draw the same rows
+(:func:`app.bench.tables.six_d_learn_rows`, :func:`~app.bench.tables.six_d_replay_rows`). The
+other parts print their own tables; ``theta``, ``torque``, ``grip`` and ``weighted`` learn with
+the recorded contact flag, as measured for docs/six_d.md.
 """
 
 from __future__ import annotations
@@ -47,6 +54,10 @@ LENGTHS_M = (0.005, 0.02, 0.135, 0.5)  # [m] ℓ of the weighted 6-D reading
 C_ROTS = (3.0, 2.0, 1.5, 1.0, 0.5)  # [N·m·s/rad] the damping part
 K_SOFTS = (0.5, 2.0, 6.0)  # [N·m/rad] the soft part
 DOWN = np.array([0.0, 0.0, -1.0])
+TEACH_SEED = 14  # the script's and the bench's seed of this part
+#: Who teaches (docs/bench.md): the human-like teacher of the paper's scenes cannot start tilted.
+TEACHER = ("scripted teacher (tilted starts, a loose grip: scenes.teaching.SOFT_HOLD, soft "
+           "pivot 2 N·m/rad, firm twist 40 N·m/rad)")
 
 
 @dataclass(frozen=True)
@@ -127,60 +138,112 @@ def _thetas(values) -> str:
     return ", ".join("inf" if not np.isfinite(x) else f"{x:.1f}" for x in sorted(values))
 
 
-def learn_part(demos) -> dict:
-    """Errors of both parts against the truth, batches of 4 and all demonstrations."""
+def learn_robot(demos, dof: int):
+    """Learn as a robot's recordings would be learned: t, x, f, the tool's orientation and the
+    wrist's torque, no contact flag, no meta (force segmentation, as the rest of the bench)."""
     from learner import learn
-    from learner.evaluation import direction_error_deg, make_batches, plane_error_deg
 
-    def row(batch):
-        s = learn(batch, dof=6)
-        r = s.rotational
-        return {"d": direction_error_deg(s.direction, DOWN), "n": s.n_compliant_axes,
-                "plane": plane_error_deg(s.compliant_axes, -DOWN) if s.n_compliant_axes == 2
-                else None, "n_rot": r.n_compliant_axes,
-                "plane_rot": plane_error_deg(r.compliant_axes, -DOWN)
-                if r.n_compliant_axes == 2 else None,
-                "theta_rot": r.theta, "d_rot": r.direction is None,
-                "applied": sum(r.torque_applied)}
-    rows = [row(b) for b in make_batches(demos, 4)]
-    whole = row(demos)
-    print("| set | error of d [deg] | translational axes | plane error [deg] | rotational "
-          "axes | rotational plane error [deg] | θ_r | rotational direction |")
-    print("|---|---|---|---|---|---|---|---|")
-    for name, rs in ((f"batches of 4 ({len(rows)})", rows), (f"all {len(demos)}", [whole])):
-        print(f"| {name} | {_stats(r['d'] for r in rs)} | "
-              f"2 in {sum(r['n'] == 2 for r in rs)}/{len(rs)} | "
-              f"{_stats(r['plane'] for r in rs)} | "
-              f"2 in {sum(r['n_rot'] == 2 for r in rs)}/{len(rs)} | "
-              f"{_stats(r['plane_rot'] for r in rs)} | "
-              f"{_thetas(r['theta_rot'] for r in rs)} | "
-              f"none in {sum(r['d_rot'] for r in rs)}/{len(rs)} |")
-    return {"batches": rows, "all": whole}
+    from .demos import FORCE_SEGMENTATION, robot_view_6d
+    return learn([robot_view_6d(d) for d in demos], dof=dof, segmentation=FORCE_SEGMENTATION)
+
+
+def _learn_row(batch) -> dict:
+    """One set's 6-D spec scored against the truth (errors [deg], axis counts, θ_r)."""
+    from learner.evaluation import direction_error_deg, plane_error_deg
+
+    s = learn_robot(batch, 6)
+    r = s.rotational
+    return {"d": direction_error_deg(s.direction, DOWN), "n": s.n_compliant_axes,
+            "plane": plane_error_deg(s.compliant_axes, -DOWN) if s.n_compliant_axes == 2
+            else None, "n_rot": r.n_compliant_axes,
+            "plane_rot": plane_error_deg(r.compliant_axes, -DOWN)
+            if r.n_compliant_axes == 2 else None,
+            "theta_rot": float(r.theta), "d_rot": r.direction is None,
+            "applied": int(sum(r.torque_applied))}
+
+
+def learn_part(demos, seed: int = TEACH_SEED) -> dict:
+    """Errors of both parts against the truth, over batches of 4 (means with bootstrap 95 %
+    intervals, axis counts with Wilson intervals) and for all demonstrations together."""
+    from learner.evaluation import make_batches
+
+    from .stats import rate, summary
+
+    rows = [_learn_row(b) for b in make_batches(demos, 4)]
+    n = len(rows)
+    batches = {
+        "n": n,
+        "direction_error_deg": summary([r["d"] for r in rows], (seed, 61)),
+        "translational_two_axes": rate(sum(r["n"] == 2 for r in rows), n),
+        "plane_error_deg": summary([r["plane"] for r in rows], (seed, 62)),
+        "rotational_two_axes": rate(sum(r["n_rot"] == 2 for r in rows), n),
+        "rotational_plane_error_deg": summary([r["plane_rot"] for r in rows], (seed, 63)),
+        "theta_r": sorted(r["theta_rot"] for r in rows),
+        "no_rotational_direction": sum(r["d_rot"] for r in rows),
+        "rows": rows}
+    return {"batch_size": 4, "batches": batches, "all": dict(_learn_row(demos), n_demos=len(demos))}
+
+
+#: The replay part's controllers: key in results.json, label, which spec, baseline.
+CONTROLLERS = (("learned_6d", "learned 6-D spec", "6d", None),
+               ("3d_stiff_wrist", "3-D spec, stiff wrist (60 N·m/rad)", "3d", None),
+               ("soft_wrist", "3-D spec, uniformly soft wrist (2 N·m/rad)", "3d", "soft-wrist"))
+
+
+def _replay_summary(rs: list[dict]) -> dict:
+    from .stats import rate
+
+    force = np.array([r["force"] for r in rs])
+    torque = np.array([r["torque"] for r in rs])
+    dist = np.array([r["distance_mm"] for r in rs])
+    tilt = np.array([r["tilt"] for r in rs if r["tilt"] is not None], dtype=float)
+    return {"went_in": rate(sum(bool(r["success"]) for r in rs), len(rs)),
+            "distance_mm": {"min": float(dist.min()), "max": float(dist.max())},
+            "peak_force_n": {"mean": float(force.mean()), "max": float(force.max())},
+            "peak_torque_nm": {"mean": float(torque.mean()), "max": float(torque.max())},
+            "tilt_left_deg": ({"mean": float(tilt.mean()), "std": float(tilt.std())}
+                              if tilt.size else None),
+            "simulated_s": float(sum(r["duration"] for r in rs)),
+            "wall_s": float(sum(r["wall"] for r in rs)), "starts": rs}
 
 
 def replay_part(spec3, spec6, starts, workers: int) -> dict:
+    """Every controller of :data:`CONTROLLERS` from the same tilted ``starts``: went-in count
+    (Wilson 95 %), tip to goal, peak contact force and torque about the tip, tilt left."""
     from . import parallel
-    kinds = (("learned 6-D spec", spec6, None), ("3-D spec, stiff wrist (60 N·m/rad)", spec3,
-                                                 None),
-             ("3-D spec, uniformly soft wrist (2 N·m/rad)", spec3, "soft-wrist"))
-    tasks = [ReplayTask6(spec, p, rpy, base) for _, spec, base in kinds for p, rpy in starts]
+    specs = {"3d": spec3, "6d": spec6}
+    tasks = [ReplayTask6(specs[which], p, rpy, base) for _, _, which, base in CONTROLLERS
+             for p, rpy in starts]
     results = parallel.run_all(run_task, tasks, workers, "6-D replays", quiet=True)
     out = {}
-    print(f"| controller | went in | tip to goal at the end [mm] | peak contact force [N] | "
-          f"peak torque about the tip [N·m] | tilt left [deg] | simulated / wall [s] |")
-    print("|---|---|---|---|---|---|---|")
-    for i, (name, _, _) in enumerate(kinds):
-        rs = results[i * len(starts):(i + 1) * len(starts)]
-        ok = sum(r["success"] for r in rs)
-        out[name] = rs
-        force = np.array([r["force"] for r in rs])
-        torque = np.array([r["torque"] for r in rs])
-        dist = np.array([r["distance_mm"] for r in rs])
-        print(f"| {name} | {ok}/{len(rs)} | {dist.min():.1f}-{dist.max():.1f} | "
-              f"{force.mean():.1f} (max {force.max():.1f}) | "
-              f"{torque.mean():.2f} (max {torque.max():.2f}) | {_stats(r['tilt'] for r in rs)} "
-              f"| {sum(r['duration'] for r in rs):.0f} / {sum(r['wall'] for r in rs):.0f} |")
+    for i, (key, label, _, _) in enumerate(CONTROLLERS):
+        out[key] = dict(_replay_summary(results[i * len(starts):(i + 1) * len(starts)]),
+                        label=label)
     return out
+
+
+def measure(n: int, n_starts: int, seed: int, workers: int) -> dict:
+    """The bench's 6-D section (``results.json`` ``six_d``): teach ``n`` tilted demonstrations,
+    learn the 3-D and 6-D specs from all of them, score the learn part, replay every controller
+    from ``n_starts`` tilted starts."""
+    demos = teach(n, seed)
+    spec3, spec6 = learn_robot(demos, 3), learn_robot(demos, 6)
+    starts = tilted_starts(n_starts, seed + 1)
+    return dict(header(demos, seed, len(starts)), learn=learn_part(demos, seed),
+                controllers=replay_part(spec3, spec6, starts, workers))
+
+
+def header(demos, seed: int, n_starts: int) -> dict:
+    """What the section's tables say about its setup (``results.json`` ``six_d``)."""
+    return {"scene": SCENE, "seed": seed, "n_demos": len(demos), "teacher": TEACHER,
+            "teacher_tilt_max_deg": TILT_MAX_DEG,
+            "reached_bottom": sum(bool(d.meta["reached_goal"]) for d in demos),
+            "n_starts": n_starts, "replay_tilt_deg": list(REPLAY_TILT_DEG)}
+
+
+def _print_table(table) -> None:
+    from .report import md_table
+    print(md_table(table))
 
 
 def theta_part(n: int, seed: int) -> dict:
@@ -367,14 +430,13 @@ def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--n", type=int, default=16, help="demonstrations per set (multiple of 4)")
     p.add_argument("--starts", type=int, default=24, help="tilted replay starts")
-    p.add_argument("--seed", type=int, default=14)
+    p.add_argument("--seed", type=int, default=TEACH_SEED)
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--repeats", type=int, default=7, help="timing repeats (cost)")
     p.add_argument("--only", nargs="+", choices=PARTS, default=list(PARTS))
     args = p.parse_args(argv)
-    from learner import learn
-
     from . import parallel
+    from .tables import six_d_learn_rows, six_d_replay_rows
 
     t0 = time.perf_counter()
     demos = teach(args.n, args.seed)
@@ -382,15 +444,18 @@ def main(argv=None) -> None:
     print(f"# 6-D on {SCENE}: {args.n} scripted demonstrations tilted up to "
           f"{TILT_MAX_DEG:g}° (seed {args.seed}; {reached} reached the bottom), "
           f"{args.starts} replay starts tilted {REPLAY_TILT_DEG[0]:g}-{REPLAY_TILT_DEG[1]:g}°")
-    spec3, spec6 = learn(demos), learn(demos, dof=6)
+    spec3, spec6 = learn_robot(demos, 3), learn_robot(demos, 6)
     starts = tilted_starts(args.starts, args.seed + 1)
     try:
+        res = {"six_d": header(demos, args.seed, len(starts))}
         if "learn" in args.only:
             print("\n== learn: errors against the scene's truth")
-            learn_part(demos)
+            res["six_d"]["learn"] = learn_part(demos, args.seed)
+            _print_table(six_d_learn_rows(res))
         if "replay" in args.only:
             print(f"\n== replay from {len(starts)} tilted starts (specs from all {args.n})")
-            replay_part(spec3, spec6, starts, args.workers)
+            res["six_d"]["controllers"] = replay_part(spec3, spec6, starts, args.workers)
+            _print_table(six_d_replay_rows(res))
         if "soft" in args.only:
             print("\n== soft: a uniformly soft wrist, stiffer and softer")
             soft_part(spec3, starts, args.workers)

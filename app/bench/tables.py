@@ -482,6 +482,62 @@ def speed_rows(res: dict) -> Table:
     return ("Speed", ["", "value", "unit"], rows, note)
 
 
+def _thetas(values) -> str:
+    return ", ".join(_f(v, ".1f", "inf") for v in sorted(
+        math.inf if v is None else v for v in values))
+
+
+def six_d_learn_rows(res: dict) -> Table:
+    sd = res["six_d"]
+    lp = sd["learn"]
+    b, a = lp["batches"], lp["all"]
+    rows = [[f"batches of {lp['batch_size']} ({b['n']})", _msci(b["direction_error_deg"]),
+             "2 in " + _rate(b["translational_two_axes"]),
+             _msci(b["plane_error_deg"]),
+             "2 in " + _rate(b["rotational_two_axes"]), _msci(b["rotational_plane_error_deg"]),
+             _thetas(b["theta_r"]), f"none in {b['no_rotational_direction']}/{b['n']}"],
+            [f"all {a['n_demos']}", _f(a["d"]), str(a["n"]), _f(a["plane"]), str(a["n_rot"]),
+             _f(a["plane_rot"]), _thetas([a["theta_rot"]]),
+             "none" if a["d_rot"] else "one (wrong: the task has none)"]]
+    note = (f"Scene {sd['scene']}: {sd['n_demos']} demonstrations by the {sd['teacher']}, "
+            f"starts tilted up to {sd['teacher_tilt_max_deg']:g}° (seed {sd['seed']}; "
+            f"{sd['reached_bottom']} reached the bottom), learned with `dof=6` from force, "
+            "torque, position and orientation (force segmentation). Truth: d = -z, translational "
+            "and rotational compliant axes both the horizontal plane, no rotational direction. "
+            "Errors mean ± std [bootstrap 95 %] over the batches, axis counts k/n [Wilson 95 %]; "
+            "θ_r the rotational θ of each batch (two rotational axes below the threshold 8.4).")
+    return ("6-D, peg-in-hole: what the learner found (issue 14)",
+            ["set", "error of d [deg]", "translational axes", "plane error [deg]",
+             "rotational axes", "rotational plane error [deg]", "θ_r",
+             "rotational direction"], rows, note)
+
+
+def six_d_replay_rows(res: dict) -> Table:
+    sd = res["six_d"]
+    rows = []
+    for key, c in sd["controllers"].items():
+        tl = c.get("tilt_left_deg")
+        rows.append([c["label"], _rate(c["went_in"]),
+                     f"{c['distance_mm']['min']:.1f}-{c['distance_mm']['max']:.1f}",
+                     f"{c['peak_force_n']['mean']:.1f} (max {c['peak_force_n']['max']:.1f})",
+                     f"{c['peak_torque_nm']['mean']:.2f} (max {c['peak_torque_nm']['max']:.2f})",
+                     "–" if not tl else f"{tl['mean']:.1f} ± {tl['std']:.1f}",
+                     f"{c['simulated_s']:.0f} / {c['wall_s']:.0f}"])
+    lo, hi = sd["replay_tilt_deg"]
+    note = (f"The 3-D and 6-D specs learned from all {sd['n_demos']} demonstrations, replayed "
+            f"from {sd['n_starts']} starts over the hole tilted {lo:g}-{hi:g}° about random "
+            "horizontal axes, the same starts for every controller. *went in*: the peg's tip "
+            "within 3 mm of the hole's floor centre, k/n (rate [Wilson 95 %]); peak contact "
+            "force and peak torque about the tip (tared wrist sensor) mean (max) over the "
+            "starts; tilt left at the end mean ± std. *3-D spec, stiff wrist*: the 3-D spec's "
+            "orientation hold at the start's tilt; *uniformly soft wrist*: its translation with "
+            "2 N·m/rad about every axis. Wall time on a shared machine.")
+    return ("6-D, peg-in-hole: tilted starts, three wrists (issue 14)",
+            ["controller", "went in", "tip to goal at the end [mm]", "peak contact force [N]",
+             "peak torque about the tip [N·m]", "tilt left [deg]", "simulated / wall [s]"],
+            rows, note)
+
+
 def headline_rows(res: dict) -> Table:
     """The few figures worth quoting, each beside the paper's."""
     P = PAPER
@@ -560,6 +616,21 @@ def headline_rows(res: dict) -> Table:
             rows.append([f"teacher aim error at which {s} reaches the paper's error",
                          "beyond the sweep" if v is None else f"{v:.1f}°",
                          f"error {P['direction_error'][s]['mean']}° with a human teacher"])
+    sd = res.get("six_d")
+    if sd and "controllers" in sd:
+        c = sd["controllers"]
+        rows.append([f"6-D peg-in-hole, {sd['n_starts']} starts tilted "
+                     f"{sd['replay_tilt_deg'][0]:g}-{sd['replay_tilt_deg'][1]:g}°, went in: "
+                     "learned 6-D / 3-D stiff wrist / uniformly soft wrist",
+                     " / ".join(_rate(c[k]["went_in"]) for k in
+                                ("learned_6d", "3d_stiff_wrist", "soft_wrist") if k in c),
+                     "not in the paper (rotation is its future work)"])
+        b = sd["learn"]["batches"]
+        rows.append(["6-D learn, batches of 4: error of d / rotational plane error [deg]; "
+                     "2 rotational axes",
+                     f"{_mci(b['direction_error_deg'])} / "
+                     f"{_mci(b['rotational_plane_error_deg'])}; "
+                     f"{b['rotational_two_axes']['success']}/{b['n']}", ""])
     sp = res.get("speed", {})
     if sp:
         rows.append(["simulation + controller / raw mj_step [steps/s]",
@@ -581,4 +652,5 @@ SECTIONS = (("demonstrations", demonstrations_rows), ("contact", contact_rows),
             ("warnings", warnings_rows), ("batch_size", batch_size_rows),
             ("reproduction", reproduction_rows), ("reproduction_by_batch", spec_spread_rows),
             ("seeds", seeds_rows), ("noise", noise_rows),
-            ("friction", friction_rows), ("speed", speed_rows))
+            ("friction", friction_rows), ("six_d", six_d_learn_rows),
+            ("six_d", six_d_replay_rows), ("speed", speed_rows))
