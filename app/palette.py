@@ -15,6 +15,7 @@ RGB triples, 0-255. What each colour means, everywhere:
 | :data:`LIGHT_GREY`, :data:`LIGHT_ORANGE` | the kept demonstrations' trails under a learned spec |
 | :data:`INK`, :data:`MUTED` | |f| in the force plot; placeholder text; the drop line |
 | :data:`GOAL` | the simulated goal (a teaching aid: the learner never sees it) |
+| :data:`TORQUE` | the hand's torque on the tool about its tip (the spring's rotational part) |
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ TAUT = (240, 50, 40)
 INK = (51, 51, 51)
 MUTED = (102, 102, 102)
 GOAL = (200, 40, 160)
+TORQUE = (205, 165, 20)
 
 
 def hex_color(rgb: tuple[int, int, int]) -> str:

@@ -12,6 +12,15 @@ mode                   allowed set                the gizmo shows
 ``along y only``       the line o + s e_y         the y arrow
 =====================  =========================  ===========================================
 
+Beside the set, a mode says whether the hand may turn the tool (``rotation``, :data:`ROTATIONS`):
+**translation only** (the default on the paper's scenes, which learn translation only): the gizmo
+has no rotation rings and the hand holds the tool pointing down, firmly (the spring's 40 N·m/rad);
+**with rotation** (the default on a scene whose task needs rotational compliance,
+``rotational: true`` in :mod:`scenes.registry`, e.g. ``peg-in-hole``): the gizmo shows its rotation
+rings, their orientation is the spring's orientation anchor, and the hand holds the tool loosely
+(:data:`scenes.teaching.SOFT_HOLD`: 2 N·m/rad across the tool, the twist about it firm) so the
+fixture can turn it, as a hand holding a peg loosely lets the chamfer right it.
+
 Every anchor the hand asks for is projected onto the set (:meth:`Guiding.project`): the gizmo's
 own drag, a nudge, and a drag of the tool itself, whose pointer ray from the camera meets the set
 where the ray passes closest to it (:meth:`Guiding.on_ray`), so the tool follows the pointer
@@ -27,6 +36,8 @@ import numpy as np
 FREE, VERTICAL, HORIZONTAL, ALONG_X, ALONG_Y = ("free", "vertical only", "horizontal plane",
                                                 "along x only", "along y only")
 MODES = (FREE, VERTICAL, HORIZONTAL, ALONG_X, ALONG_Y)
+TRANSLATION_ONLY, WITH_ROTATION = "translation only", "with rotation (loose grip)"
+ROTATIONS = (TRANSLATION_ONLY, WITH_ROTATION)
 _E = np.eye(3)
 #: The world axes along which each mode lets the anchor move.
 _ALLOWED = {FREE: (0, 1, 2), VERTICAL: (2,), HORIZONTAL: (0, 1), ALONG_X: (0,), ALONG_Y: (1,)}
@@ -35,10 +46,17 @@ PARALLEL_EPS = 1e-6  # a ray this close to parallel with the allowed plane leave
 
 @dataclass(frozen=True)
 class Guiding:
-    """A mode (one of :data:`MODES`) and the origin (3,) [m] its set passes through."""
+    """A mode (one of :data:`MODES`), the origin (3,) [m] its set passes through, and whether
+    the hand may turn the tool (``rotation``)."""
 
     mode: str = FREE
     origin_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rotation: bool = False
+
+    @property
+    def rotation_label(self) -> str:
+        """The rotation choice as the Teach tab names it (:data:`ROTATIONS`)."""
+        return WITH_ROTATION if self.rotation else TRANSLATION_ONLY
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -104,4 +122,5 @@ class Guiding:
         return c + t * u
 
 
-__all__ = ["Guiding", "MODES", "FREE", "VERTICAL", "HORIZONTAL", "ALONG_X", "ALONG_Y"]
+__all__ = ["Guiding", "MODES", "FREE", "VERTICAL", "HORIZONTAL", "ALONG_X", "ALONG_Y",
+           "ROTATIONS", "TRANSLATION_ONLY", "WITH_ROTATION"]

@@ -18,6 +18,18 @@ drag) is projected onto what the mode allows, and the gizmo shows only those han
 in a constrained mode meets the allowed set where the pointer's ray from the camera passes
 closest to it, so the pen follows the pointer along the line or on the plane.
 
+**Rotation rings** (issue 14): with the guiding mode's rotation on (the Teach tab's Hand rotation,
+"with rotation", the default on a rotational scene such as ``peg-in-hole``) the gizmo shows its
+rotation rings (``disable_rotations`` is a prop of the existing handle in viser 1.1: it is
+reassigned, the gizmo is not re-created), and its orientation is the spring's orientation
+anchor: the tool asked for is :func:`app.studio.orientation.tool_rotation_from_gizmo` of the
+gizmo's ``wxyz`` (the gizmo at rest, its z arrow down, asks for the tool pointing down). The hand
+then holds the tool loosely (:data:`scenes.teaching.SOFT_HOLD`), so the fixture can turn it. The
+rings of viser's (drei's) gizmo show only about an axis whose two crossing axes are active, so
+with rotation on every handle shows and the guiding set is kept by the projection alone.
+"Translation only" (the default on the paper's scenes) hides the rings and holds the tool
+pointing down, firmly, as before.
+
 The gizmo lives in the shared scene, so every tab sees it. One tab drives at a time: the first
 whose drag starts owns the hand until its drag ends or it disconnects; drags from other tabs are
 ignored (and the gizmo snaps back for them). Callbacks only submit intents.
@@ -26,21 +38,23 @@ ignored (and the gizmo snaps back for them). Callbacks only submit intents.
 from __future__ import annotations
 
 import threading
+from dataclasses import replace
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 import viser
 
+from scenes.frames import R_TOOL_DOWN
+
 from .guiding import Guiding
-from .intents import GuideChoice, HandMove, Intent, Kind, Nudge, ToolDrag, vec3
+from .intents import GuideChoice, HandMove, Intent, Kind, Nudge, ToolDrag, quat4, vec3
+from .orientation import GIZMO_WXYZ, gizmo_wxyz_from_tool, tool_rotation_from_gizmo
 from .state import Panel
 
 if TYPE_CHECKING:
     from .studio import Studio
 
 HAND_GIZMO_SCALE = 0.12  # [m]
-#: Half a turn about x (w, x, y, z): local z points down, local y along -y, local x along x.
-GIZMO_WXYZ = (0.0, 1.0, 0.0, 0.0)
 #: The hand's label, in the gizmo's (turned) frame: beside the tip, clear of arrows and pen.
 LABEL_LOCAL_M = (0.045, -0.02, -0.02)
 
@@ -68,7 +82,8 @@ class Hand:
                 return
             if phase == "end" and cid == self.driver:
                 self.driver = None
-        self._submit(Intent(Kind.ANCHOR, HandMove(vec3(self.gizmo.position), from_gizmo=True)))
+        self._submit(Intent(Kind.ANCHOR, HandMove(vec3(self.gizmo.position), from_gizmo=True,
+                                                  gizmo_wxyz=quat4(self.gizmo.wxyz))))
 
     def attach_tool(self, nodes) -> None:
         """Let the user drag these mesh handles (the tool's) as well as the gizmo; a click on
@@ -106,6 +121,16 @@ class Hand:
     def move_to(self, position: np.ndarray) -> None:
         """Move the gizmo from Python (does not fire the callback)."""
         self.gizmo.position = np.asarray(position, dtype=float)
+
+    def turn_to(self, wxyz) -> None:
+        """Turn the gizmo from Python (does not fire the callback)."""
+        if not np.allclose(self.gizmo.wxyz, wxyz, atol=1e-9):
+            self.gizmo.wxyz = tuple(float(v) for v in wxyz)
+
+    def show_rotations(self, on: bool) -> None:
+        """The rotation rings shown (``on``) or hidden; a prop of the existing gizmo."""
+        if self.gizmo.disable_rotations == on:
+            self.gizmo.disable_rotations = not on
 
     def show_axes(self, active_axes: tuple[bool, bool, bool]) -> None:
         """Only these handles (world x, y, z; the turned frame keeps each axis on its line)."""
@@ -150,7 +175,36 @@ def follow_tool(studio: Studio) -> None:
     tip = studio.world.tool_position()
     studio.world.set_anchor(tip)
     studio.hand.move_to(tip)
-    s.guiding = Guiding(s.guiding.mode, vec3(tip))
+    s.guiding = replace(s.guiding, origin_m=vec3(tip))
+    hold_orientation(studio, follow=True)
+
+
+def hold_orientation(studio: Studio, follow: bool) -> None:
+    """The hand's grip and orientation anchor for the guiding mode's rotation: with rotation,
+    the loose grip, the anchor at the tool's orientation now (``follow``) or where it is, the
+    gizmo turned to show it; translation only, the firm grip, the tool pointing down, the gizmo
+    at rest (its rings hidden either way as the mode says)."""
+    s, w = studio.state, studio.world
+    rotation = s.guiding.rotation
+    w.set_grip(loose=rotation)
+    if rotation:
+        R = w.tool_rotation() if follow else w.orientation_anchor()
+        w.set_orientation_anchor(R)
+        studio.hand.turn_to(gizmo_wxyz_from_tool(R))
+    else:
+        w.set_orientation_anchor(R_TOOL_DOWN)
+        studio.hand.turn_to(GIZMO_WXYZ)
+    studio.hand.show_rotations(rotation)
+    studio.hand.show_axes((True, True, True) if rotation else s.guiding.active_axes)
+
+
+def set_rotation(studio: Studio, on: bool) -> None:
+    """Guiding with rotation (``on``) or translation only; the hand takes the tool as it is."""
+    s = studio.state
+    if s.guiding.rotation != bool(on):
+        s.guiding = replace(s.guiding, rotation=bool(on))
+        s.dirty.add(Panel.TEACH)
+    hold_orientation(studio, follow=True)
 
 
 def on_anchor(studio: Studio, intent: Intent) -> None:
@@ -158,6 +212,10 @@ def on_anchor(studio: Studio, intent: Intent) -> None:
         return
     p: HandMove = intent.payload
     set_anchor(studio, p.position_m, p.position_m if p.from_gizmo else None)
+    if p.gizmo_wxyz is not None and studio.state.guiding.rotation:
+        studio.world.set_orientation_anchor(tool_rotation_from_gizmo(p.gizmo_wxyz))
+        if not p.from_gizmo:
+            studio.hand.turn_to(p.gizmo_wxyz)
 
 
 def on_tool_drag(studio: Studio, intent: Intent) -> None:
@@ -173,7 +231,7 @@ def on_tool_drag(studio: Studio, intent: Intent) -> None:
     wanted = np.array(p.pointer_m) + offset
     if p.camera_m is not None:  # the grabbed point runs on the allowed set shifted by -offset
         g = s.guiding
-        shifted = Guiding(g.mode, vec3(np.array(g.origin_m) - offset))
+        shifted = replace(g, origin_m=vec3(np.array(g.origin_m) - offset))
         wanted = shifted.on_ray(p.camera_m, p.pointer_m, _current_anchor(studio) - offset) \
             + offset
     set_anchor(studio, wanted)
@@ -181,17 +239,23 @@ def on_tool_drag(studio: Studio, intent: Intent) -> None:
 
 def on_tool_click(studio: Studio, intent: Intent) -> None:
     """A click on the tool lets go: the anchor jumps to the tip (projected onto the guiding
-    set), the spring goes slack."""
+    set), the spring goes slack (with rotation, its orientation anchor jumps to the tool's)."""
     if _hand_is_free(studio):
         set_anchor(studio, studio.world.tool_position())
+        if studio.state.guiding.rotation:
+            hold_orientation(studio, follow=True)
 
 
 def on_guide(studio: Studio, intent: Intent) -> None:
-    """A guiding mode, through where the anchor is now; the gizmo shows only its handles."""
+    """A guiding mode, through where the anchor is now; the gizmo shows only its handles (all
+    of them, with its rings, when the mode lets the hand turn the tool). Turning rotation on or
+    off takes the tool's orientation as it is (on) or brings it back down (off)."""
     p: GuideChoice = intent.payload
     s = studio.state
-    s.guiding = Guiding(p.mode, vec3(_current_anchor(studio)))  # ValueError: a bug (a dropdown)
-    studio.hand.show_axes(s.guiding.active_axes)
+    turned = bool(p.rotation) != s.guiding.rotation
+    s.guiding = Guiding(p.mode, vec3(_current_anchor(studio)),  # ValueError: a bug (a dropdown)
+                        bool(p.rotation))
+    hold_orientation(studio, follow=turned)
     s.dirty.add(Panel.TEACH)
 
 

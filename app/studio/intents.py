@@ -23,12 +23,19 @@ class UnknownIntent(LookupError):
 
 
 Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]  # w, x, y, z (viser's and MuJoCo's order)
 
 
 def vec3(p) -> Vec3:
     """``p`` (3,) as a tuple of three floats (positions in payloads are world frame [m])."""
     x, y, z = (float(v) for v in p)
     return (x, y, z)
+
+
+def quat4(q) -> Quat:
+    """``q`` (4,) w, x, y, z as a tuple of four floats."""
+    w, x, y, z = (float(v) for v in q)
+    return (w, x, y, z)
 
 
 # ---- payloads (one per kind that carries settings) ------------------------------------------
@@ -57,10 +64,14 @@ class Pause:
 @dataclass(frozen=True)
 class HandMove:
     """The spring's anchor to ``position_m``; ``from_gizmo``: the gizmo already shows it (a drag),
-    else (a script) the gizmo is moved there too."""
+    else (a script) the gizmo is moved there too. ``gizmo_wxyz``: the gizmo's orientation then
+    (its rotation rings; the tool orientation asked for is
+    :func:`app.studio.orientation.tool_rotation_from_gizmo` of it), used only when the guiding
+    mode lets the hand turn the tool; None: the orientation is left as it is."""
 
     position_m: Vec3
     from_gizmo: bool = False
+    gizmo_wxyz: Quat | None = None
 
 
 @dataclass(frozen=True)
@@ -77,9 +88,11 @@ class ToolDrag:
 
 @dataclass(frozen=True)
 class GuideChoice:
-    """The Teach tab's guiding mode (:data:`app.studio.guiding.MODES`)."""
+    """The Teach tab's guiding mode (:data:`app.studio.guiding.MODES`) and whether the hand may
+    turn the tool (``rotation``: the Hand rotation dropdown's "with rotation")."""
 
     mode: str
+    rotation: bool = False
 
 
 @dataclass(frozen=True)
@@ -122,6 +135,7 @@ class LearnSettings:
     show_demo_arrows: bool = True
     show_ellipsoids: bool = True
     v_des_m_per_s: float | None = None  # the speed v_des (Eq. 12) given; None: learned
+    dof: int = 3  # 3: the paper's translation; 6: rotation too (``comply learn --dof 6``)
 
 
 @dataclass(frozen=True)
@@ -133,10 +147,22 @@ class ControllerChoice:
 
 @dataclass(frozen=True)
 class ReplaySettings:
-    """One replay from the start gizmo; ``stiff``: the stiff baseline instead of the spec."""
+    """One replay from the start gizmo; ``stiff``: the stiff baseline instead of the spec.
+    ``start_rpy_deg``: the start's tilt (roll, pitch, yaw [deg] about the world x, y, z from
+    pointing straight down, ``comply replay --start-rpy``), read off the start gizmo's rotation
+    rings on a rotational scene; None: pointing down, as on the paper's scenes."""
 
     start_m: Vec3
     stiff: bool
+    start_rpy_deg: Vec3 | None = None
+
+
+@dataclass(frozen=True)
+class StartPose:
+    """The start gizmo moved: where it is and the tilt its rings show (None: no rings)."""
+
+    start_m: Vec3
+    start_rpy_deg: Vec3 | None = None
 
 
 @dataclass(frozen=True)
@@ -147,6 +173,7 @@ class ReplayManySettings:
     n_starts: int
     spread_m: float
     stiff: bool
+    start_rpy_deg: Vec3 | None = None  # every start tilted so (a rotational scene)
 
 
 @dataclass(frozen=True)
@@ -263,6 +290,8 @@ class Kind(Enum):
     XRAY = "xray"  # Toggle: the fixture see-through
     FRAME = "frame"  # None: the intent's tab looks at the fixture again
     PLACE_START = "place_start"  # Toggle: the replay-start gizmo instead of the hand's
+    # 6-D (issue 14)
+    START_POSE = "start_pose"  # StartPose: the start gizmo dragged or turned
 
 
 #: The payload type each kind carries (``type(None)``: none).
@@ -280,7 +309,7 @@ PAYLOAD: dict[Kind, type] = {
     Kind.EXPORT: SessionName, Kind.IMPORT: Upload, Kind.UPLOAD_REFUSED: UploadRefused,
     Kind.SAVE_ANSWER: SaveAnswer, Kind.SESSION_READ: SessionRead, Kind.READ_FAILED: ReadFailed,
     Kind.GUIDE: GuideChoice, Kind.NUDGE: Nudge, Kind.TOOL_CLICK: type(None), Kind.XRAY: Toggle,
-    Kind.FRAME: type(None), Kind.PLACE_START: Toggle,
+    Kind.FRAME: type(None), Kind.PLACE_START: Toggle, Kind.START_POSE: StartPose,
 }
 
 

@@ -33,10 +33,12 @@ def random_starts(info, center, n: int, spread_m: float, rng: np.random.Generato
 class ReplayBatch:
     """Replays of ``spec`` in ``world`` from ``starts``; :meth:`collect` takes the finished ones
     as ``(start (3,), success, trajectory (N, 3), message)``. ``baseline`` is the replays' own
-    setting (None or "stiff"), read once when the batch was asked for."""
+    setting (None or "stiff"), read once when the batch was asked for; ``start_rpy_deg``: the tilt
+of every start (roll, pitch, yaw [deg], None: pointing down)."""
 
-    def __init__(self, world, spec, starts, baseline: str | None):
+    def __init__(self, world, spec, starts, baseline: str | None, start_rpy_deg=None):
         self.baseline = baseline
+        self.start_rpy_deg = start_rpy_deg  # every start tilted so (None: pointing down)
         self._out: queue.Queue = queue.Queue()
         self._left = len(starts)
         self._cancel = threading.Event()
@@ -50,7 +52,8 @@ class ReplayBatch:
             if self._cancel.is_set():
                 break
             try:
-                r = run_replay(world, spec, start, self.baseline)
+                r = run_replay(world, spec, start, self.baseline,
+                               start_rpy_deg=self.start_rpy_deg)
             except ComplyError as exc:  # unreachable, inside the fixture, unstable: a failure
                 self._out.put((np.asarray(start), False, np.zeros((0, 3)), str(exc)))
                 continue

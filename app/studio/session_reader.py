@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import threading
 import traceback
+from dataclasses import replace
 from pathlib import Path
 from typing import Callable
 
@@ -50,7 +51,7 @@ def read_session(read: Callable, source: str, verb: str, list_label: str | None,
     from learner.plausibility import check_demonstrations
     from learner.session import save_session
 
-    from .tabs.learn import learned
+    from .tabs.learn import default_dof, learned
 
     session = read()
     demos = list(session.demonstrations)
@@ -60,6 +61,10 @@ def read_session(read: Callable, source: str, verb: str, list_label: str | None,
     kept = [bool(k) for k in session.kept]
     masks = [safe_contact_mask(d) for d in demos]
     usable = [d for d, k, m in zip(demos, kept, masks) if k and m.any()]
+    scene = dict(session.scene) if isinstance(session.scene, dict) and session.scene \
+        else dict(world_scene)
+    if scene.get("name") != world_scene.get("name"):  # the scene changes: its default dof
+        settings = replace(settings, dof=default_dof(scene.get("name")))
     spec, batches, note = None, (), ""
     if not usable:
         note = "no kept demonstration with an in-contact phase to learn from"
@@ -70,8 +75,6 @@ def read_session(read: Callable, source: str, verb: str, list_label: str | None,
             raise
         except ComplyError as exc:
             note = f"not learned: {exc}"
-    scene = dict(session.scene) if isinstance(session.scene, dict) and session.scene \
-        else dict(world_scene)
     folder = claim_working_folder(sessions_dir)
     save_session(folder, scene, demos, kept=kept, meta={"copied_from": source})
     return SessionRead(source, verb, list_label, folder, scene, tuple(demos), tuple(kept),

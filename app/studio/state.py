@@ -143,6 +143,8 @@ class StudioState:
     outcomes: list[ReplayOutcome] = field(default_factory=list)
     batch: ReplayBatch | None = None
     replay_note: str | None = None  # shown instead of the latest outcome ("Replaying…")
+    #: the start gizmo's tilt as it last reported it (roll, pitch, yaw [deg]; None: no rings)
+    start_rpy_deg: tuple[float, float, float] | None = None
     # ---- Sessions ---------------------------------------------------------------------------
     session_labels: dict[str, Path] = field(default_factory=dict)  # label -> folder
     selected_session: str | None = None

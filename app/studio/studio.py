@@ -40,6 +40,7 @@ from .demo_store import working_store
 from .draw.mujoco_geoms import MjDrawing
 from .draw.overlays import build_overlays
 from .intents import Intent, Kind, UnknownIntent, UploadRefused
+from .orientation import tilt_deg
 from .state import Panel, StudioState
 from .tabs import learn, learn_export, replay, sessions, teach, world
 from .upload_cap import cap_uploads
@@ -50,6 +51,9 @@ FRAME_S = 1.0 / 40.0  # drawn frame period [s]: 40 frames/s (smooth, light on a 
 MAX_CATCH_UP_S = 0.1  # most simulated time per tick [s]; a slower machine runs below real time
 FORCE_M_PER_N = 0.006  # arrow display scale [m per N]
 VEL_M_PER_M_PER_S = 2.0  # arrow display scale [m per m/s]
+#: torque arrow display scale [m per N·m]: the loose grip's 0.35 N·m at a 10° lag is 35 mm, a
+#: peg's 1 N·m against the hole's edge 10 cm
+TORQUE_M_PER_NM = 0.1
 TOOL_BODIES = ("tool", "ft_sensor", "link7")  # dragging any of these pulls the spring
 FIXTURE_BODIES = ("fixture",)  # what X-ray fixture draws see-through
 EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "sessions"
@@ -115,16 +119,20 @@ class Studio:
         self.overlays.goal.set(first_world.goal()[None], np.array([GOAL]))
         self.hand = hand.Hand(self.server, first_world.tool_position(), self.submit)
         self.hand.attach_tool(self.drawing.nodes_of(TOOL_BODIES))
-        # turned like the hand's (its z arrow down, clear of the pen above the opening)
+        # turned like the hand's (its z arrow down, clear of the pen above the opening); its
+        # rotation rings (a rotational scene) tilt the start
         self.start_gizmo = self.server.scene.add_transform_controls(
-            "/start_gizmo", scale=0.1, disable_rotations=True, opacity=0.8, depth_test=False,
-            position=first_world.default_start(), wxyz=hand.GIZMO_WXYZ, visible=False)
+            "/start_gizmo", scale=0.1, disable_rotations=not first_world.info.rotational,
+            opacity=0.8, depth_test=False, position=first_world.default_start(),
+            wxyz=hand.GIZMO_WXYZ, visible=False)
         self.server.scene.add_icosphere("/start_gizmo/marker", radius=0.006, color=CYAN)
         self.server.scene.add_label("/start_gizmo/label", "replay start",
                                     position=hand.LABEL_LOCAL_M)
         self.state = StudioState(world=first_world,
                                  store=working_store(self.sessions_dir, first_world.scene_dict()),
                                  learn_settings=learn.read_settings(self.gui.learn))
+        world.scene_defaults_to_state(self)  # the hand's rotation and the learn's dof
+        replay.reset_start(self)  # the start gizmo's rings on a rotational scene
         self._wire()
         teach.add_nudge_keys(self.server.gui, self.gui.teach, self.submit)
         self._stop = threading.Event()
@@ -188,7 +196,7 @@ class Studio:
         self.drawing.update(new.data, static_too=True)
         self.hand.attach_tool(self.drawing.nodes_of(TOOL_BODIES))
         hand.follow_tool(self)
-        self.start_gizmo.position = new.default_start()
+        replay.reset_start(self)
         self.overlays.goal.set(new.goal()[None], np.array([GOAL]))
         replay.clear(self)  # the outcomes were of the old world
 
@@ -322,7 +330,9 @@ class Studio:
         s, w, o = self.state, self.world, self.overlays
         x = w.tool_position()
         r = world.Readouts(w.hand_force(), w.wrist_force(), w.tool_velocity(), x,
-                           w.goal_distance(x), s.force_contact, w.in_contact())
+                           w.goal_distance(x), s.force_contact, w.in_contact(),
+                           w.hand_torque(), tilt_deg(w.tool_rotation()) if w.info.rotational
+                           else None)
         frame = s.frames_drawn
         with self.server.atomic():
             self.drawing.update(w.data)
@@ -334,9 +344,11 @@ class Studio:
             if anchor is not None:
                 o.spring.set(anchor, x, float(np.linalg.norm(r.hand_N)))
                 o.hand_arrow.set(x[None], FORCE_M_PER_N * r.hand_N[None])
+                o.torque_arrow.set(x[None], TORQUE_M_PER_NM * r.hand_torque_Nm[None])
             else:
                 o.spring.hide()
                 o.hand_arrow.hide()
+                o.torque_arrow.hide()
             o.wrist_arrow.set(x[None], FORCE_M_PER_N * r.wrist_N[None])
             o.velocity_arrow.set(x[None], VEL_M_PER_M_PER_S * r.velocity_m_per_s[None])
             o.drop_line.set(x, w.surface_below(x))

@@ -3,7 +3,10 @@
 :class:`WorldLink` wraps one :class:`scenes.sim.Simulator` (which owns the ``MjData``) and its
 teaching :class:`scenes.teaching.SpringController`, whose anchor is the operator's hand. A
 demonstration is recorded by the simulator's own recorder (100 Hz, the same channels as
-``comply teach``). A replay is a :class:`scenes.replay.ReplayRun` on this simulator: the same
+``comply teach``). The hand holds the tool's orientation too, toward an orientation anchor
+(:meth:`WorldLink.set_orientation_anchor`), firmly (the pen's 40 N·m/rad) or loosely
+(:data:`scenes.teaching.SOFT_HOLD`, :meth:`WorldLink.set_grip`). A replay is a
+:class:`scenes.replay.ReplayRun` on this simulator: the same
 placement, controller (Eq. 8, 12), stopping rule, time limit and success test as
 ``comply replay``; the studio's loop ticks it and draws it.
 """
@@ -20,7 +23,7 @@ from scenes.registry import SCENES, scene_info
 from scenes.replay import ReplayRun
 from scenes.robot import HOME_Q
 from scenes.sim import Simulator
-from scenes.teaching import SpringController
+from scenes.teaching import SOFT_HOLD, SpringController, SpringParams
 from scenes.world import build_world
 
 DEFAULT_SCENE = "funnel"
@@ -93,6 +96,25 @@ class WorldLink:
         Eq. 8's ``K (x* - x) - D ẋ`` during a replay."""
         return self.sim.controller.cartesian_force
 
+    def hand_torque(self) -> np.ndarray:
+        """The controller's torque about the tool tip [N·m], world axes (a copy): the spring's
+        rotational part while teaching, the impedance's during a replay."""
+        return np.asarray(getattr(self.sim.controller, "cartesian_torque", np.zeros(3)),
+                          dtype=float)
+
+    def tool_rotation(self) -> np.ndarray:
+        """R_world_tool (3, 3) of the tool now."""
+        return self.sim.tip_rotation()
+
+    def orientation_anchor(self) -> np.ndarray:
+        """(3, 3) the orientation the hand's spring pulls the tool toward."""
+        return self.spring.orientation_anchor
+
+    @property
+    def loose_grip(self) -> bool:
+        """The hand holds the tool loosely (:data:`scenes.teaching.SOFT_HOLD`)."""
+        return self.spring.params == SOFT_HOLD
+
     def anchor(self) -> np.ndarray | None:
         """The hand's anchor while teaching; None during a replay."""
         return None if self._replay is not None else self.spring.anchor.copy()
@@ -159,6 +181,23 @@ class WorldLink:
         if p.shape == (3,) and np.isfinite(p).all():
             self.spring.set_anchor(p)
 
+    def set_orientation_anchor(self, R_world_tool) -> None:
+        """The hand's spring pulls the tool toward ``R_world_tool`` (3, 3)."""
+        self.spring.set_orientation_anchor(R_world_tool)
+
+    def set_grip(self, loose: bool) -> None:
+        """Hold the tool loosely (:data:`SOFT_HOLD`) or firmly (the pen's default). The
+        spring's gains are fixed when it is made, so a change makes a new spring with the same
+        anchors; the arm stays where it is (during a replay the new spring waits for its end)."""
+        params = SOFT_HOLD if loose else SpringParams()
+        if self.spring.params == params:
+            return
+        old = self.spring
+        self.spring = SpringController(params, R_hold=old.orientation_anchor)
+        if self._replay is None:
+            self.sim.set_controller(self.spring)  # reset(): anchor at the tip, posture here
+        self.spring.set_anchor(old.anchor)
+
     def step(self) -> None:
         """One physics step; a blow-up resets the world and raises SimulationUnstable."""
         try:
@@ -200,11 +239,14 @@ class WorldLink:
     def replaying(self) -> bool:
         return self._replay is not None
 
-    def start_replay(self, spec, start, baseline: str | None = None) -> ReplayRun:
-        """Put the arm at ``start`` (3,) [m] and hand it to the replay's controller;
-        UnreachableStart / StartInsideFixture (ComplyError) leave the teaching spring on."""
+    def start_replay(self, spec, start, baseline: str | None = None,
+                     start_rpy_deg=None) -> ReplayRun:
+        """Put the arm at ``start`` (3,) [m], tilted by ``start_rpy_deg`` (roll, pitch, yaw
+        [deg], None: pointing down), and hand it to the replay's controller; UnreachableStart /
+        StartInsideFixture / a bad tilt (ComplyError) leave the teaching spring on."""
         try:
-            run = ReplayRun(self.world, spec, start, baseline, sim=self.sim)
+            run = ReplayRun(self.world, spec, start, baseline, sim=self.sim,
+                            start_rpy_deg=start_rpy_deg)
         except ComplyError:
             self.reset()
             raise

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import viser
 
-from app.palette import BLUE, CYAN, GOAL, GREEN, LIGHT_GREY, LIGHT_ORANGE, RED
+from app.palette import BLUE, CYAN, GOAL, GREEN, LIGHT_GREY, LIGHT_ORANGE, RED, TORQUE
 
 from .primitives import ArrowSet, DropLine, Markers, Spring, Trail
 from .spec_view import SpecView
@@ -21,6 +21,7 @@ class Overlays:
 
     spring: Spring  # the teaching spring, anchor to tool
     hand_arrow: ArrowSet  # the hand's force on the arm
+    torque_arrow: ArrowSet  # the hand's torque on the tool about its tip, along the vector
     wrist_arrow: ArrowSet  # the wrist sensor's force (the tool on the world)
     velocity_arrow: ArrowSet  # the tool's velocity
     trail: Trail  # the recording under way, or the selected demonstration
@@ -36,6 +37,7 @@ def build_overlays(scene: viser.SceneApi) -> Overlays:
     return Overlays(
         spring=Spring(scene, "/teach/spring"),
         hand_arrow=ArrowSet(scene, "/teach/hand_force", RED),
+        torque_arrow=ArrowSet(scene, "/teach/hand_torque", TORQUE),
         wrist_arrow=ArrowSet(scene, "/teach/wrist_force", BLUE),
         velocity_arrow=ArrowSet(scene, "/teach/velocity", GREEN),
         trail=Trail(scene, "/teach/trail"),

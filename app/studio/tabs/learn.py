@@ -8,6 +8,13 @@ The histogram shows θ over batches of 4 demonstrations, like the paper's Fig. 5
 ``comply learn --skip-unusable``: a demonstration without contact or sliding is left out and
 named in the spec's warnings, which the tab shows as they are.
 
+Beyond the paper (issue 14), **Degrees of freedom** 6 learns the rotation too (``comply learn
+--dof 6``, :mod:`learner.spec6`: the tool's orientation and the torque about its tip give a
+rotational direction, rotational compliant axes by θ_r, and K_rot); it is the default on a
+rotational scene (``peg-in-hole``), 3 elsewhere. A 6-D learn on demonstrations without the
+orientation and torque channels is one notification naming the demonstration. The θ panel then
+shows the rotational part beside the translational one.
+
 Intents: LEARN, RELEARN (a setting changed: learn again when there is a spec, redraw).
 """
 
@@ -35,6 +42,7 @@ if TYPE_CHECKING:
 
 BATCH_SIZE = 4
 NO_SPEC_TEXT = "Learn from the kept demonstrations to see θ."
+DOF_OPTIONS = ("3", "6")
 NO_WARNINGS_TEXT = "No warnings: nothing in the data makes this spec doubtful."
 
 
@@ -49,6 +57,7 @@ class LearnPanel:
     show_demo_arrows: viser.GuiCheckboxHandle
     show_ellipsoids: viser.GuiCheckboxHandle
     v_des_mm_per_s: viser.GuiNumberHandle
+    dof: viser.GuiDropdownHandle
 
 
 def build(gui: viser.GuiApi) -> LearnPanel:
@@ -62,6 +71,10 @@ def build(gui: viser.GuiApi) -> LearnPanel:
     v_des = gui.add_number("Speed v_des [mm/s]", initial_value=0.0, min=0.0, max=1000.0,
                            step=1.0, hint="Eq. 12's speed for the replay. 0: learned from the "
                                           "demonstrations (like comply learn without --v-des).")
+    dof = gui.add_dropdown("Degrees of freedom", options=DOF_OPTIONS, initial_value="3",
+                           hint="3: the paper's translation only. 6: the rotation too (the "
+                                "tool's orientation and the torque about its tip), like comply "
+                                "learn --dof 6; the default on a rotational scene (peg-in-hole).")
     learn = gui.add_button("Learn", color="green", icon=viser.Icon.BRAIN)
     theta = gui.add_markdown(NO_SPEC_TEXT)
     warnings = gui.add_markdown("")
@@ -70,7 +83,7 @@ def build(gui: viser.GuiApi) -> LearnPanel:
     show_demo_arrows = gui.add_checkbox("Per-demo v_f, v_c arrows", initial_value=True)
     show_ellipsoids = gui.add_checkbox("Σ_f, Σ_c ellipsoids", initial_value=True)
     return LearnPanel(estimator, threshold, learn, theta, warnings, histogram, show_demo_arrows,
-                      show_ellipsoids, v_des)
+                      show_ellipsoids, v_des, dof)
 
 
 def read_settings(panel: LearnPanel) -> LearnSettings:
@@ -80,15 +93,16 @@ def read_settings(panel: LearnPanel) -> LearnSettings:
     except (TypeError, ValueError):
         v = 0.0
     v_des = v / 1000.0 if np.isfinite(v) and v > 0 else None
+    dof = 6 if str(panel.dof.value) == "6" else 3
     return LearnSettings(str(panel.estimator.value), float(panel.threshold.value),
                          bool(panel.show_demo_arrows.value), bool(panel.show_ellipsoids.value),
-                         v_des)
+                         v_des, dof)
 
 
 def wire(panel: LearnPanel, submit: Callable[[Intent], None]) -> None:
     panel.learn.on_click(lambda e: submit(Intent(Kind.LEARN, read_settings(panel), e.client)))
     for widget in (panel.threshold, panel.estimator, panel.show_demo_arrows,
-                   panel.show_ellipsoids, panel.v_des_mm_per_s):
+                   panel.show_ellipsoids, panel.v_des_mm_per_s, panel.dof):
         widget.on_update(lambda e: submit(Intent(Kind.RELEARN, read_settings(panel))))
 
 
@@ -116,7 +130,46 @@ def theta_markdown(spec) -> str:
         f"d = ({d[0]:+.3f}, {d[1]:+.3f}, {d[2]:+.3f}), {tilt:.1f}° from straight down  ",
         f"speed {1e3 * float(spec.speed):.1f} mm/s ({spec.speed_source}) · stiffness eig [N/m] = "
         f"{', '.join(f'{abs(v):.0f}' for v in np.sort(k))} · estimator {spec.estimator}",
-    ])
+    ] + rotational_lines(spec))
+
+
+def _vec(v) -> str:
+    v = np.asarray(v, dtype=float)
+    return f"({v[0]:+.3f}, {v[1]:+.3f}, {v[2]:+.3f})"
+
+
+def rotational_lines(spec) -> list[str]:
+    """The θ panel's rotational part of a 6-D spec (none for a 3-D one): θ_r against its
+    threshold and the decision, the rotational direction d_r, the rotational compliant axes,
+    K_rot's eigenvalues, how many demonstrations turned and by how much."""
+    rot = getattr(spec, "rotational", None)
+    if rot is None:
+        return []
+    th = float(rot.theta)
+    th_txt = "∞" if not np.isfinite(th) else f"{th:.2f}"
+    side = ">" if th > float(rot.theta_threshold) else "≤"
+    n = int(rot.n_compliant_axes)
+    decision = {0: "no rotational compliance (stiff about every axis)",
+                1: "**1 rotational compliant axis**",
+                2: "**2 rotational compliant axes** (free to pivot, like a peg the chamfer "
+                   "rights)"}.get(n, f"{n} axes")
+    if rot.direction is None:
+        applied = sum(bool(a) for a in rot.torque_applied)
+        d_r = (f"d_r: none, no intended rotation ({applied} of {len(rot.torque_applied)} "
+               "demonstrations drove their turn)")
+    else:
+        d_r = f"d_r = {_vec(rot.direction)} at {float(rot.speed):.3f} rad/s"
+    axes = "; ".join(_vec(a) for a in np.asarray(rot.compliant_axes).reshape(-1, 3)) or "none"
+    k_rot = np.linalg.eigvalsh(np.asarray(rot.stiffness, dtype=float))
+    turned = np.asarray(rot.turn_deg, dtype=float)
+    turn = (f" · turned {turned.min():.1f}-{turned.max():.1f}° while moving" if turned.size
+            else "")
+    return ["", "**Rotation (6-D)**, world axes, torques about the tool tip  ",
+            f"**θ_r = {th_txt}** {side} threshold {float(rot.theta_threshold):.1f} → {decision}  ",
+            f"{d_r}  ",
+            f"rotational compliant axes: {axes}  ",
+            f"K_rot eig [N·m/rad] = {', '.join(f'{abs(v):.1f}' for v in np.sort(k_rot))}"
+            f"{turn}"]
 
 
 @lru_cache(maxsize=8)
@@ -165,6 +218,7 @@ def show(studio: Studio) -> None:
     learned from."""
     s, panel, overlays = studio.state, studio.gui.learn, studio.overlays
     spec = s.spec
+    assign(panel.dof, "value", str(s.learn_settings.dof))
     if spec is None:
         assign(panel.theta, "content", NO_SPEC_TEXT)
         assign(panel.warnings, "content", "")
@@ -186,6 +240,14 @@ def show(studio: Studio) -> None:
 
 
 # ---- the work (loop thread) -----------------------------------------------------------------
+def default_dof(scene_name: str | None) -> int:
+    """6 on a rotational scene (``rotational: true`` in :mod:`scenes.registry`), else 3."""
+    from scenes.registry import SCENES
+
+    info = SCENES.get(scene_name) if isinstance(scene_name, str) else None
+    return 6 if info is not None and info.rotational else 3
+
+
 def learned(kept: list, settings: LearnSettings) -> tuple:
     """``(spec, θ over batches of 4)`` from the demonstrations ``kept`` with ``settings``, by the
     rule of ``comply learn --skip-unusable`` (:func:`learner.learn` leaves out those without
@@ -195,7 +257,7 @@ def learned(kept: list, settings: LearnSettings) -> tuple:
     from learner.calibration import thetas
 
     spec = learn(kept, estimator=settings.estimator, theta_threshold=settings.theta_threshold,
-                 v_des=settings.v_des_m_per_s, skip_unusable=True)
+                 v_des=settings.v_des_m_per_s, skip_unusable=True, dof=settings.dof)
     names = set(spec.demonstrations)
     used = [d for d in kept if d.name in names]
     batches: tuple[float, ...] = ()
@@ -222,9 +284,12 @@ def learn_now(studio: Studio, client=None, announce: bool = True) -> None:
         left_out = len(kept) - used
         extra = f", {left_out} left out (see the warnings)" if left_out else ""
         doubt = f"; {len(spec.warnings)} warning(s)" if spec.warnings and not left_out else ""
+        rot = getattr(spec, "rotational", None)
+        rot_txt = ("" if rot is None else
+                   f", θ_r = {rot.theta:.2f} → {rot.n_compliant_axes} rotational compliant axes")
         studio.notify("Learned", f"θ = {spec.theta:.2f} → {spec.n_compliant_axes} compliant "
-                      f"axes from {used} demonstrations{extra}{doubt}. Next: the **Replay** "
-                      "tab, press **Replay**.", client=client)
+                      f"axes{rot_txt} from {used} demonstrations{extra}{doubt}. Next: the "
+                      "**Replay** tab, press **Replay**.", client=client)
 
 
 # ---- handlers (run in the loop thread) ------------------------------------------------------

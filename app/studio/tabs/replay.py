@@ -12,7 +12,15 @@ The start gizmo is the Replay tab's: viser 1.1 does not tell the server which ta
 (the tab group keeps its selection in the browser), so the tab's **Move the start** checkbox
 shows it, and the hand's gizmo hides meanwhile; moving the hand, Record or Replay put it away.
 
-Intents: REPLAY, REPLAY_MANY, CLEAR_MAP, PLACE_START.
+On a rotational scene (``rotational: true``, e.g. ``peg-in-hole``) the start gizmo shows its
+rotation rings: they tilt the start, read at the click as roll, pitch, yaw [deg] about the world
+x, y, z from pointing straight down (:func:`app.studio.orientation.rpy_deg_from_gizmo`) and
+passed in the REPLAY intent to :class:`scenes.replay.ReplayRun` as ``start_rpy_deg``, which is
+what ``comply replay --start-rpy`` does. A 6-D spec holds the start's orientation with its K_rot;
+a 3-D spec keeps the stiff orientation hold, as on the command line. The tab shows the start's
+tilt (the gizmo reports each move: START_POSE).
+
+Intents: REPLAY, REPLAY_MANY, CLEAR_MAP, PLACE_START, START_POSE.
 """
 
 from __future__ import annotations
@@ -25,9 +33,12 @@ import viser
 
 from app.palette import GREEN, RED
 from learner.errors import ComplyError
+from scenes.frames import tool_rotation_from_rpy
 
 from .. import hand
-from ..intents import Intent, Kind, ReplayManySettings, ReplaySettings, Toggle, vec3
+from ..intents import (Intent, Kind, ReplayManySettings, ReplaySettings, StartPose, Toggle,
+                       vec3)
+from ..orientation import GIZMO_WXYZ, rpy_deg_from_gizmo, tilt_deg
 from ..replay_batch import ReplayBatch, random_starts
 from ..state import ActiveReplay, Panel, ReplayOutcome
 from ..widgets import assign
@@ -48,6 +59,7 @@ class ReplayPanel:
     baseline: viser.GuiCheckboxHandle
     outcome: viser.GuiMarkdownHandle
     clear: viser.GuiButtonHandle
+    start_pose: viser.GuiMarkdownHandle
 
 
 def build(gui: viser.GuiApi) -> ReplayPanel:
@@ -55,7 +67,9 @@ def build(gui: viser.GuiApi) -> ReplayPanel:
                      "middle of the opening unless moved). Tick **Move the start** to show its "
                      "cyan gizmo and drag it elsewhere.")
     place = gui.add_checkbox("Move the start", initial_value=False,
-                             hint="Shows the cyan start gizmo (the hand's gizmo hides meanwhile).")
+                             hint="Shows the cyan start gizmo (the hand's gizmo hides meanwhile); "
+                                  "on a rotational scene its rings tilt the start.")
+    start_pose = gui.add_markdown("")
     replay = gui.add_button("Replay", color="blue", icon=viser.Icon.PLAYER_PLAY)
     baseline = gui.add_checkbox("Stiff baseline", initial_value=False,
                                 hint="Replay with full stiffness on every axis, for comparison.")
@@ -65,22 +79,48 @@ def build(gui: viser.GuiApi) -> ReplayPanel:
     replay_many = gui.add_button("Replay from N random starts", icon=viser.Icon.GRID_DOTS)
     outcome = gui.add_markdown(NO_REPLAY_TEXT)
     clear = gui.add_button("Clear outcome map", color="gray", icon=viser.Icon.ERASER)
-    return ReplayPanel(place, replay, n_starts, spread_m, replay_many, baseline, outcome, clear)
+    return ReplayPanel(place, replay, n_starts, spread_m, replay_many, baseline, outcome, clear,
+                       start_pose)
+
+
+def start_rpy(start_gizmo) -> tuple[float, float, float] | None:
+    """The start's tilt the gizmo shows now (roll, pitch, yaw [deg]); None when it has no rings
+    (not a rotational scene: the start points down, as on the command line without
+    ``--start-rpy``)."""
+    if start_gizmo.disable_rotations:
+        return None
+    return vec3(rpy_deg_from_gizmo(start_gizmo.wxyz))
 
 
 def wire(panel: ReplayPanel, submit: Callable[[Intent], None], start_gizmo) -> None:
     """The callbacks read the start gizmo and the settings at the click."""
     panel.replay.on_click(lambda e: submit(Intent(Kind.REPLAY, ReplaySettings(
-        vec3(start_gizmo.position), bool(panel.baseline.value)), e.client)))
+        vec3(start_gizmo.position), bool(panel.baseline.value), start_rpy(start_gizmo)),
+        e.client)))
     panel.replay_many.on_click(lambda e: submit(Intent(Kind.REPLAY_MANY, ReplayManySettings(
         vec3(start_gizmo.position), int(panel.n_starts.value), float(panel.spread_m.value),
-        bool(panel.baseline.value)), e.client)))
+        bool(panel.baseline.value), start_rpy(start_gizmo)), e.client)))
+    start_gizmo.on_update(lambda e: submit(Intent(Kind.START_POSE, StartPose(
+        vec3(start_gizmo.position), start_rpy(start_gizmo)))))
     panel.clear.on_click(lambda e: submit(Intent(Kind.CLEAR_MAP)))
     panel.place.on_update(lambda e: submit(Intent(Kind.PLACE_START, Toggle(
         bool(panel.place.value)), e.client)))
 
 
 # ---- what the tab shows ---------------------------------------------------------------------
+def start_markdown(start_m, rpy_deg) -> str:
+    """Where the start is, and its tilt on a rotational scene."""
+    x, y, z = (1e3 * float(v) + 0.0 for v in np.round(start_m, 4))
+    head = f"start ({x:.0f}, {y:.0f}, {z:.0f}) mm"
+    if rpy_deg is None:
+        return head + ", tool pointing down"
+    tilt = tilt_deg(tool_rotation_from_rpy(rpy_deg))
+    r, p, yaw = (round(float(a), 1) + 0.0 for a in rpy_deg)  # no "-0.0"
+    return (f"{head}, tilted **{tilt:.1f}°** from down (roll {r:+.1f}°, pitch {p:+.1f}°, yaw "
+            f"{yaw:+.1f}°, as `comply replay --start-rpy {r:.1f} {p:.1f} {yaw:.1f}`): turn the "
+            "start gizmo's rings to tilt it")
+
+
 def outcome_markdown(outcomes: list[ReplayOutcome]) -> str:
     """The latest outcome first, then how many on the map succeeded."""
     if not outcomes:
@@ -96,6 +136,8 @@ def show(studio: Studio) -> None:
     """The outcome text, the map of outcomes, and the latest outcome's trail."""
     s, overlays = studio.state, studio.overlays
     assign(studio.gui.replay.place, "value", s.placing_start)
+    assign(studio.gui.replay.start_pose, "content",
+           start_markdown(studio.start_gizmo.position, s.start_rpy_deg))
     assign(studio.gui.replay.outcome, "content", s.replay_note or outcome_markdown(s.outcomes))
     if s.outcomes:
         overlays.outcomes.set(np.array([o.start_m for o in s.outcomes]),
@@ -139,11 +181,28 @@ def finish(studio: Studio) -> None:
     r = active.run.result()
     w.end_replay()
     why = "settled" if r.settled else f"time limit {active.run.max_duration:.0f} s"
+    tilted = ("" if r.start_rpy_deg is None else
+              f"; tilt {tilt_deg(tool_rotation_from_rpy(r.start_rpy_deg)):.1f}° at the start, "
+              f"{r.final_tilt_deg:.1f}° at the end, peak torque {r.max_tip_torque:.2f} N·m"
+              + (", 6-D spec" if getattr(studio.state.spec, "dof", 3) == 6 else
+                 ", 3-D spec: the orientation held stiffly"))
     s.outcomes.append(ReplayOutcome(
         r.success, active.settings.stiff,
-        f"{r.goal_distance * 1000:.1f} mm from the goal after {r.duration:.1f} s ({why})",
+        f"{r.goal_distance * 1000:.1f} mm from the goal after {r.duration:.1f} s ({why})"
+        + tilted,
         np.array(active.settings.start_m), r.trajectory))
     hand.follow_tool(studio)
+    s.dirty.add(Panel.REPLAY)
+
+
+def reset_start(studio: Studio) -> None:
+    """A new world: the start gizmo at its default start, pointing down, with its rings only on
+    a rotational scene."""
+    g, s = studio.start_gizmo, studio.state
+    g.position = studio.world.default_start()
+    g.wxyz = GIZMO_WXYZ
+    g.disable_rotations = not studio.world.info.rotational
+    s.start_rpy_deg = (0.0, 0.0, 0.0) if studio.world.info.rotational else None
     s.dirty.add(Panel.REPLAY)
 
 
@@ -196,7 +255,8 @@ def on_replay(studio: Studio, intent: Intent) -> None:
         raise ComplyError("nothing to replay: Learn first")
     if s.recording is not None:
         raise ComplyError("stop recording first")
-    run = studio.world.start_replay(s.spec, np.array(p.start_m), "stiff" if p.stiff else None)
+    run = studio.world.start_replay(s.spec, np.array(p.start_m), "stiff" if p.stiff else None,
+                                    p.start_rpy_deg)
     s.replay = ActiveReplay(run, p)
     s.replay_note = "Replaying…"
     if s.placing_start:
@@ -214,7 +274,8 @@ def on_replay_many(studio: Studio, intent: Intent) -> None:
         raise ComplyError("a batch of replays is already running")
     starts = random_starts(studio.world.info, p.center_m, p.n_starts, p.spread_m,
                            np.random.default_rng())
-    s.batch = ReplayBatch(studio.world.world, s.spec, starts, "stiff" if p.stiff else None)
+    s.batch = ReplayBatch(studio.world.world, s.spec, starts, "stiff" if p.stiff else None,
+                          p.start_rpy_deg)
     s.replay_note = f"Replaying from {p.n_starts} random starts…"
     s.dirty.add(Panel.REPLAY)
 
@@ -233,5 +294,12 @@ def on_place_start(studio: Studio, intent: Intent) -> None:
     s.dirty.add(Panel.REPLAY)
 
 
+def on_start_pose(studio: Studio, intent: Intent) -> None:
+    """The start gizmo moved or turned: the tab shows its tilt."""
+    studio.state.start_rpy_deg = intent.payload.start_rpy_deg
+    studio.state.dirty.add(Panel.REPLAY)
+
+
 HANDLERS = {Kind.REPLAY: on_replay, Kind.REPLAY_MANY: on_replay_many,
-            Kind.CLEAR_MAP: on_clear_map, Kind.PLACE_START: on_place_start}
+            Kind.CLEAR_MAP: on_clear_map, Kind.PLACE_START: on_place_start,
+            Kind.START_POSE: on_start_pose}

@@ -32,7 +32,7 @@ from learner.single import backward_velocity
 
 from .. import hand
 from ..demo_store import safe_contact_mask
-from ..guiding import MODES
+from ..guiding import MODES, ROTATIONS, WITH_ROTATION
 from ..intents import DemoRef, GuideChoice, Intent, KeepFlag, Kind, Nudge
 from ..state import AnchorPathRerun, Panel, Recording
 from ..verdict import NO_CONTACT, NO_SLIDING, NOT_REACHED, DemoVerdict
@@ -64,6 +64,7 @@ class TeachPanel:
     stop: viser.GuiButtonHandle
     state: viser.GuiMarkdownHandle
     guiding: viser.GuiDropdownHandle
+    rotation: viser.GuiDropdownHandle
     nudge: viser.GuiButtonGroupHandle
     nudge_step_mm: viser.GuiNumberHandle
     demos: viser.GuiMarkdownHandle
@@ -94,6 +95,10 @@ def build(gui: viser.GuiApi) -> TeachPanel:
     guiding = gui.add_dropdown("Guiding", options=MODES, initial_value=MODES[0],
                                hint="Like a robot's hand-guiding: where the hand may move. The "
                                     "gizmo shows only the handles the mode allows.")
+    rotation = gui.add_dropdown("Hand rotation", options=ROTATIONS, initial_value=ROTATIONS[0],
+                                hint="translation only: the tool held pointing down (the paper's "
+                                     "scenes). with rotation: the gizmo's rings turn the tool, "
+                                     "held loosely so the fixture can turn it too (peg-in-hole).")
     nudge = gui.add_button_group("Nudge", options=tuple(n[0] for n in NUDGES),
                                  hint="Move the hand by one step (keys J/L, K/I, PageDown/PageUp).")
     nudge_step_mm = gui.add_number("Nudge step [mm]", initial_value=5.0, min=0.5, max=50.0,
@@ -109,7 +114,7 @@ def build(gui: viser.GuiApi) -> TeachPanel:
                              tuple(hex_color(c) for c in (RED, GREEN, BLUE, INK)), "N")
     speed_plot = _empty_plot(gui, "tool speed [m/s]", ("|v|", "contact"),
                              (hex_color(GREEN), hex_color(ORANGE)), "m/s")
-    return TeachPanel(record, stop, state, guiding, nudge, nudge_step_mm, demos, selected, keep,
+    return TeachPanel(record, stop, state, guiding, rotation, nudge, nudge_step_mm, demos, selected, keep,
                       rerun, delete, force_plot, speed_plot)
 
 
@@ -125,8 +130,13 @@ def wire(panel: TeachPanel, submit: Callable[[Intent], None]) -> None:
         Kind.KEEP, KeepFlag(panel.selected.value, bool(panel.keep.value)))))
     panel.rerun.on_click(lambda e: submit(Intent(Kind.RERUN, picked(), e.client)))
     panel.delete.on_click(lambda e: submit(Intent(Kind.DISCARD, picked())))
-    panel.guiding.on_update(lambda e: submit(Intent(Kind.GUIDE, GuideChoice(
-        str(panel.guiding.value)), e.client)))
+    def guide(e) -> None:
+        submit(Intent(Kind.GUIDE, GuideChoice(str(panel.guiding.value),
+                                              str(panel.rotation.value) == WITH_ROTATION),
+                      e.client))
+
+    panel.guiding.on_update(guide)
+    panel.rotation.on_update(guide)
     panel.nudge.on_click(lambda e: submit(nudge_intent(panel, str(panel.nudge.value), e.client)))
 
 
@@ -245,6 +255,7 @@ def show(studio: Studio) -> None:
     assign(panel.demos, "content", demo_table([d.name for d in store.demos], store.kept,
                                               store.verdicts))
     assign(panel.guiding, "value", s.guiding.mode)
+    assign(panel.rotation, "value", s.guiding.rotation_label)
     names = tuple(d.name for d in store.demos) or (NO_DEMO,)
     i = store.index_of(s.selected_demo)
     # the value first, then the options (which would reset a value they do not hold); a value

@@ -13,7 +13,7 @@ can be re-run in the changed world; the replay outcomes of the old world are cle
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
@@ -60,6 +60,8 @@ class Readouts:
     goal_distance_m: float | None = None  # the tip from the (simulated) goal
     contact_by_force: bool = False  # as the learner reads it
     contact_simulator: bool = False  # the simulator's flag
+    hand_torque_Nm: np.ndarray = field(default_factory=lambda: np.zeros(3))  # (3,) about the tip
+    tilt_deg: float | None = None  # the tool from straight down (rotational scenes)
 
 
 def build(gui: viser.GuiApi, scene_names: tuple[str, ...], scene: str) -> WorldPanel:
@@ -119,12 +121,15 @@ def show(studio: Studio) -> None:
 def format_readouts(r: Readouts | None) -> str:
     """Live values as a few short lines."""
     if r is None:
-        return "hand — N · wrist — N · speed — m/s"
+        return "hand — N · wrist — N · speed — m/s  \nhand torque |τ| — N·m"
     hn = float(np.linalg.norm(r.hand_N))
     wn = float(np.linalg.norm(r.wrist_N))
     sp = float(np.linalg.norm(r.velocity_m_per_s))
+    tn = float(np.linalg.norm(r.hand_torque_Nm))
+    tilt = "" if r.tilt_deg is None else f" · tool tilted **{r.tilt_deg:.1f}°** from down"
     lines = [f"hand (red) **{hn:.1f} N** · wrist (blue) **{wn:.1f} N** · "
-             f"speed (green) **{1e3 * sp:.0f} mm/s**"]
+             f"speed (green) **{1e3 * sp:.0f} mm/s**",
+             f"hand torque (gold) |τ| **{tn:.2f} N·m**{tilt}"]
     if r.tip_m is not None:
         x, y, z = (1e3 * float(v) + 0.0 for v in np.round(r.tip_m, 3))
         to_goal = ("" if r.goal_distance_m is None else
@@ -171,9 +176,24 @@ def change_scene(studio: Studio, name: str, friction: float) -> None:
     if "tilt_deg" in defaults:
         params["tilt_deg"] = float(defaults["tilt_deg"])
     studio.rebuild_world(name, **params)
+    scene_defaults_to_state(studio)
     studio.state.dirty |= {Panel.WORLD, Panel.LEARN}  # the picker, the tilt; the spec's origin
     for client in studio.server.get_clients().values():  # a new fixture: look at it
         aim_camera(client, studio)
+
+
+def scene_defaults_to_state(studio: Studio) -> None:
+    """What a scene chooses for the operator: on a rotational one (``rotational: true``, e.g.
+    ``peg-in-hole``) the hand guides with rotation and Learn learns 6-D; on the paper's scenes
+    translation only and 3-D. Called when the studio opens and when the scene changes."""
+    from .learn import default_dof
+
+    hand.set_rotation(studio, bool(studio.world.info.rotational))
+    s = studio.state
+    dof = default_dof(studio.world.name)
+    if s.learn_settings.dof != dof:
+        s.learn_settings = replace(s.learn_settings, dof=dof)
+        s.dirty.add(Panel.LEARN)
 
 
 def on_scene(studio: Studio, intent: Intent) -> None:

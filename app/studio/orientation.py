@@ -1,0 +1,70 @@
+"""The gizmos' orientation and the tool's: one place for the frame of the studio's handles.
+
+Both gizmos (the hand's and the replay start's) are drawn turned half a turn about x
+(:data:`GIZMO_WXYZ`, w, x, y, z): their blue z arrow points down, the way a push goes. The tool
+pointing straight down is :data:`scenes.frames.R_TOOL_DOWN` (flange z down, flange y along y),
+which is the gizmo's frame turned half a turn about its own z. So a gizmo at ``R_gizmo`` asks for
+the tool at ``R_gizmo @ GIZMO_TO_TOOL`` and a tool at ``R_tool`` is shown by the gizmo at
+``R_tool @ GIZMO_TO_TOOLᵀ``: the gizmo at rest asks for the tool pointing down, and a turn of the
+rings by some rotation about a world axis turns the tool by the same rotation about the tip.
+
+A start's tilt is roll, pitch, yaw [deg] about the world x, y, z axes (applied in that order)
+from pointing straight down, as ``comply replay --start-rpy`` takes it
+(:func:`scenes.frames.tool_rotation_from_rpy`). Pure numpy (and SciPy for the angles).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from scenes.frames import R_TOOL_DOWN, mat_to_quat_wxyz, quat_wxyz_to_mat
+
+#: Half a turn about x (w, x, y, z): local z points down, local y along -y, local x along x.
+GIZMO_WXYZ = (0.0, 1.0, 0.0, 0.0)
+#: The tool's frame in the gizmo's: half a turn about the gizmo's z (R_gizmo0ᵀ R_TOOL_DOWN).
+GIZMO_TO_TOOL = quat_wxyz_to_mat(GIZMO_WXYZ).T @ R_TOOL_DOWN
+
+
+def _unit_wxyz(wxyz) -> np.ndarray:
+    q = np.asarray(wxyz, dtype=float).reshape(4)
+    n = float(np.linalg.norm(q))
+    if not np.isfinite(q).all() or n < 1e-9:
+        raise ValueError(f"gizmo orientation: expected a quaternion w, x, y, z, got {list(q)}")
+    return q / n
+
+
+def tool_rotation_from_gizmo(wxyz) -> np.ndarray:
+    """The tool orientation R_world_tool (3, 3) a gizmo at ``wxyz`` (4,) asks for."""
+    return quat_wxyz_to_mat(_unit_wxyz(wxyz)) @ GIZMO_TO_TOOL
+
+
+def gizmo_wxyz_from_tool(R_world_tool) -> tuple[float, float, float, float]:
+    """The gizmo's ``wxyz`` (4,) that shows the tool at ``R_world_tool`` (3, 3)."""
+    q = mat_to_quat_wxyz(np.asarray(R_world_tool, dtype=float) @ GIZMO_TO_TOOL.T)
+    if q[0] < 0:
+        q = -q
+    w, x, y, z = (float(v) for v in q)
+    return (w, x, y, z)
+
+
+def rpy_deg_from_tool(R_world_tool) -> tuple[float, float, float]:
+    """Roll, pitch, yaw [deg] about the world x, y, z axes from pointing straight down (the
+    inverse of :func:`scenes.frames.tool_rotation_from_rpy`; roll and pitch within ±90°)."""
+    R_tilt = np.asarray(R_world_tool, dtype=float) @ R_TOOL_DOWN.T
+    r, p, y = Rotation.from_matrix(R_tilt).as_euler("xyz", degrees=True)  # Rz Ry Rx
+    return (float(r) + 0.0, float(p) + 0.0, float(y) + 0.0)
+
+
+def rpy_deg_from_gizmo(wxyz) -> tuple[float, float, float]:
+    """The start tilt (roll, pitch, yaw [deg]) a gizmo at ``wxyz`` (4,) shows."""
+    return rpy_deg_from_tool(tool_rotation_from_gizmo(wxyz))
+
+
+def tilt_deg(R_world_tool) -> float:
+    """The angle [deg] between the tool's axis and straight down."""
+    return float(np.degrees(np.arccos(np.clip(-np.asarray(R_world_tool)[2, 2], -1.0, 1.0))))
+
+
+__all__ = ["GIZMO_WXYZ", "GIZMO_TO_TOOL", "tool_rotation_from_gizmo", "gizmo_wxyz_from_tool",
+           "rpy_deg_from_tool", "rpy_deg_from_gizmo", "tilt_deg"]
