@@ -29,6 +29,7 @@ from scenes.world import build_world
 DEFAULT_SCENE = "funnel"
 START_HEIGHT_M = 0.03  # default start: this far above the centre of the scene's start region
 HAND_START_HEIGHT_M = 0.07  # the arm starts (and resets) with the tip this far over the opening
+CAMERA_MIN_SIZE_M = 0.03  # the default view frames at least this much fixture [m]
 MIN_DEMO_SAMPLES = 10  # a shorter recording (0.1 s at 100 Hz) is not kept
 #: Geom groups a drop line from the tip can land on: the fixtures, the table and the floor
 #: (group 0); the arm and the tool (group 1) are not in the way.
@@ -151,7 +152,9 @@ class WorldLink:
         them; aimed a little to the fixture's right, so that it shows left of the middle of the
         page, clear of the control panel on the right."""
         g = self.goal()
-        size = self.fixture_size_m() / 0.06  # 1 for the funnel
+        # 1 for the funnel; never closer than the chamfered hole's view (the peg's 15 mm
+        # opening framed the hole so tightly that the peg 7 cm over it was out of the picture)
+        size = max(self.fixture_size_m(), CAMERA_MIN_SIZE_M) / 0.06
         look = g + np.array([0.0, 0.0, 0.05 * size])
         offset = size * np.array([0.34, -0.30, 0.36])
         right = np.cross(-offset, [0.0, 0.0, 1.0])
