@@ -3,7 +3,8 @@
 By default the studio is shown after a learn: it loads the shipped example session of the funnel
 (or, when none is shipped, teaches a few demonstrations with the scripted hand), learns, ticks
 X-ray fixture (the learned arrows meet inside the funnel), and shoots the page with θ, the
-warnings and the learned arrows on screen. ``--plain`` shoots the studio as it opens. Runs the
+warnings and the learned arrows on screen. ``--plain`` shoots the studio as it opens (``--scene NAME`` on that scene, e.g. ``peg-in-hole``
+with the hand's rotation rings). Runs the
 studio on a free loopback port and stops it afterwards.
 """
 
@@ -49,16 +50,20 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("out", nargs="?", default="static/studio.png")
     p.add_argument("--plain", action="store_true", help="the studio as it opens, before a learn")
+    p.add_argument("--scene", default=None, help="with --plain: open on this scene")
     p.add_argument("--tab", default="Learn", help="control-panel tab to show (default Learn)")
     p.add_argument("--width", type=int, default=1400)
     p.add_argument("--height", type=int, default=900)
     args = p.parse_args(argv)
+    if args.scene is not None and not args.plain:
+        p.error("--scene: only with --plain (the learned picture loads the funnel's example)")
     if not chromium_available():
         print("screenshot: /usr/bin/chromium is missing (apt-get install -y chromium)",
               file=sys.stderr)
         return 2
     with tempfile.TemporaryDirectory() as tmp:
-        studio = Studio(port=0, sessions_dir=Path(tmp))
+        scene = {} if args.scene is None else {"scene": args.scene}
+        studio = Studio(port=0, sessions_dir=Path(tmp), **scene)
         try:
             with browser_page(studio.url, args.width, args.height) as page:
                 page.set_default_timeout(300_000)  # a loaded machine draws <1 frame/s
