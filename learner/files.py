@@ -165,10 +165,10 @@ def atomic_write(path: str | Path, data: bytes) -> None:
         if isinstance(exc, OSError):
             raise WriteError(f"{path}: cannot write ({_reason(exc)})") from None
         raise
-    _fsync_folder(folder)
+    fsync_folder(folder)
 
 
-def _fsync_folder(folder: Path) -> None:
+def fsync_folder(folder: Path) -> None:
     """Make the rename durable; file systems that cannot sync a folder are left as they are."""
     try:
         fd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))

@@ -20,24 +20,11 @@ from pathlib import Path
 from typing import Sequence
 
 from learner.errors import WriteError
-from learner.files import ensure_folder
+from learner.files import ensure_folder, fsync_folder
 
 
 class SessionExists(WriteError):
     """The target folder exists and ``overwrite`` was not asked for."""
-
-
-def _fsync_dir(folder: Path) -> None:
-    try:
-        fd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
 
 
 def save_session_folder(folder: str | Path, scene: dict, demos: Sequence, specs=None,
@@ -81,5 +68,5 @@ def save_session_folder(folder: str | Path, scene: dict, demos: Sequence, specs=
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    _fsync_dir(parent)
+    fsync_folder(parent)
     return folder
