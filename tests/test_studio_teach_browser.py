@@ -80,8 +80,11 @@ class Steps:
         self.n += 1
         print(f"  {time.monotonic() - self.t0:6.1f} s  {what}", flush=True)
         if SHOTS:
-            if show is not None:
-                self.page.get_by_text(show).first.scroll_into_view_if_needed(timeout=TIMEOUT_MS)
+            if show is not None:  # best effort: a panel redrawn meanwhile detaches the element
+                try:
+                    self.page.get_by_text(show).first.scroll_into_view_if_needed(timeout=30_000)
+                except Exception as exc:  # noqa: BLE001 (a screenshot is not the test)
+                    print(f"    (not scrolled to {show!r}: {type(exc).__name__})", flush=True)
             close = self.page.locator("button.mantine-Notification-closeButton")
             for k in range(close.count()):
                 close.nth(k).dispatch_event("click")
@@ -155,11 +158,15 @@ def nudge(page, studio, axis: int, distance_m: float) -> None:
     """Move the hand ``distance_m`` along world axis ``axis`` with the Teach tab's on-screen
     nudge buttons (5 mm a click, the default step), as a person placing it finely would."""
     label = ("+" if distance_m > 0 else "−") + "xyz"[axis]
-    want = studio.world.anchor()[axis] + distance_m
+    step = 0.005 if distance_m > 0 else -0.005
     for _ in range(int(round(abs(distance_m) / 0.005))):
+        # one click, then wait to see the hand move, as a person does: viser's client coalesces
+        # updates of one widget sent in the same flush, so clicks faster than the page sends
+        # them would count once (measured: 4 quick clicks moved the hand 3 steps)
+        want = studio.world.anchor()[axis] + step
         press(page, "button", label, exact=True)
-    wait_for(lambda: abs(studio.world.anchor()[axis] - want) < 1e-4, 240,
-             what=f"the nudges {label} to arrive")
+        wait_for(lambda: abs(studio.world.anchor()[axis] - want) < 1e-4, 240,
+                 what=f"the nudge {label} to arrive")
     print(f"    nudge {label} {1e3 * distance_m:+.0f} mm done at {time.monotonic() - T0[0]:.1f} s",
           flush=True)
 
