@@ -140,8 +140,9 @@ def test_replay_shows_an_outcome(page, studio):
     press(page, "button", "Replay", exact=True)
     page.get_by_text("Replaying").first.wait_for(timeout=TIMEOUT_MS)
     page.get_by_text("replays succeeded").first.wait_for(timeout=120_000)
-    text = page.get_by_text("mm from the goal").first.inner_text()
-    assert "SUCCESS" in text or "FAILURE" in text
+    # the outcome's own block (the readouts above also say "mm from the goal")
+    text = page.get_by_text("replays succeeded").first.inner_text()
+    assert "SUCCESS" in text or "FAILURE" in text, text
 
 
 def test_the_exported_zip_is_accepted_by_comply_learn(page, studio, tmp_path):

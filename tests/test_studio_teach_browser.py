@@ -241,9 +241,16 @@ def test_a_person_teaches_the_funnel_by_hand_and_the_replay_succeeds(page, studi
     wait_for(lambda: studio.start_gizmo.visible and not studio.hand.gizmo.visible, 240,
              what="the start gizmo instead of the hand's")
     start = np.array(studio.start_gizmo.position, dtype=float)
-    drag(page, cam, start + [0.06, 0.0, 0.0], start + [0.08, 0.0, 0.0])  # its x arrow, +2 cm
-    wait_for(lambda: studio.start_gizmo.position[0] > start[0] + 0.012, 240,
-             what="the start gizmo to move")
+    for attempt in range(3):  # a grab before the page has drawn the swap takes nothing: again
+        drag(page, cam, start + [0.06, 0.0, 0.0], start + [0.08, 0.0, 0.0])  # its x arrow, +2 cm
+        try:
+            wait_for(lambda: studio.start_gizmo.position[0] > start[0] + 0.012, 120,
+                     what="the start gizmo to move")
+            break
+        except TimeoutError:
+            if attempt == 2:
+                raise
+            print("  (the grab on the start gizmo took nothing: again)", flush=True)
     step("start moved")
     press(page, "button", "Replay", exact=True)
     page.get_by_text("from the goal").first.wait_for(timeout=TIMEOUT_MS)  # progress while it runs
