@@ -97,9 +97,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _run_export(args: argparse.Namespace, rpy) -> int:
     """An export folder: its target's files replayed, and export.json's learned K beside."""
-    from app.export.readback import load_export
-    from learner.errors import ComplyError
-    from scenes.impedance import ImpedanceParams
+    from app.export.readback import load_export, replay_params
     from scenes.replay import run_replay
     from scenes.world import build_world
 
@@ -107,13 +105,10 @@ def _run_export(args: argparse.Namespace, rpy) -> int:
         raise ComplyError("--baseline: not with an export folder (replay the spec for that)")
     exported = load_export(args.spec)
     world = build_world(args.scene, args.friction, args.tilt_deg)
-    def gains(k_rot):  # k_rot I: the orientation hold; a learned block rides on the motion
-        return None if k_rot is None else ImpedanceParams(k_rot=k_rot)
-
     files = run_replay(world, exported.motion(), args.start,
-                       params=gains(exported.rotational_stiffness), start_rpy_deg=rpy)
+                       params=replay_params(exported.rotational_stiffness), start_rpy_deg=rpy)
     learned_motion, k_rot = exported.learned()
-    learned = run_replay(world, learned_motion, args.start, params=gains(k_rot),
+    learned = run_replay(world, learned_motion, args.start, params=replay_params(k_rot),
                          start_rpy_deg=rpy)
     gap = float(np.linalg.norm(files.final_position - learned.final_position))
     same = files.success == learned.success

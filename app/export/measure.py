@@ -17,7 +17,7 @@ import numpy as np
 from app.export import TARGETS, target
 from app.export.folder import export_files, write_folder
 from app.export.plan import DEFAULT_ROTATIONAL_STIFFNESS, build_plan
-from app.export.readback import load_export
+from app.export.readback import load_export, replay_params
 from learner import learn
 from learner.session import load_session
 from scenes.impedance import ImpedanceParams
@@ -49,8 +49,7 @@ def main() -> int:
                 plan = build_plan(spec, target(t), name)
                 exported = load_export(write_folder(export_files(plan), Path(tmp) / f"{name}-{t}"))
                 res = run_replay(world, exported.motion(), start,
-                                 params=None if exported.rotational_stiffness is None else
-                                 ImpedanceParams(k_rot=exported.rotational_stiffness))
+                                 params=replay_params(exported.rotational_stiffness))
                 gap = float(np.linalg.norm(res.final_position - ref.final_position))
                 ok = {True: "success", False: "FAILED"}
                 print(f"| {name} | {t} | {ok[ref.success]} {_mm(ref.goal_distance)} | "

@@ -24,6 +24,7 @@ import numpy as np
 from learner.errors import ComplyError, FileFormatError
 from learner.files import read_json
 from learner.validation import MAX_SPEED_M_S
+from scenes.impedance import ImpedanceParams
 
 from . import TARGETS
 from .plan import EXPORT_FORMAT, EXPORT_FORMAT_VERSION, MANIFEST, ReadBack, Target
@@ -95,6 +96,13 @@ class Exported:
         return _motion(K6, self.direction, self.speed, where), _isotropic(K6, where)
 
 
+def replay_params(k_rot: float | None) -> ImpedanceParams | None:
+    """The impedance's gains for a read-back's ``k_rot`` (:attr:`Exported.rotational_stiffness`
+    or :meth:`Exported.learned`): the orientation hold at ``k_rot``; None when the rotational
+    block rides on the motion (the 6-D impedance derives its own)."""
+    return None if k_rot is None else ImpedanceParams(k_rot=k_rot)
+
+
 def _motion(K6: np.ndarray, direction, speed: float, where: str) -> Motion:
     if _isotropic(K6, where) is not None:
         return Motion(K6[:3, :3].copy(), direction, speed)
@@ -112,9 +120,8 @@ def _isotropic(K6: np.ndarray, where: str) -> float | None:
                           "coupling; this export has some")
     if np.abs(K_r - k * np.eye(3)).max() <= 1e-6 * scale and k > 0:
         return k
-    if (np.abs(K_r - K_r.T).max() > 1e-6 * scale
-            or np.linalg.eigvalsh(0.5 * (K_r + K_r.T)).min() < -1e-6 * scale
-            or np.linalg.eigvalsh(0.5 * (K_r + K_r.T)).max() <= 0):
+    eig = np.linalg.eigvalsh(0.5 * (K_r + K_r.T))
+    if np.abs(K_r - K_r.T).max() > 1e-6 * scale or eig.min() < -1e-6 * scale or eig.max() <= 0:
         raise ComplyError(f"{where}: the rotational block is not symmetric positive "
                           "semi-definite with some stiffness")
     return None
