@@ -6,7 +6,6 @@ gives."""
 
 from __future__ import annotations
 
-import time
 from types import SimpleNamespace
 
 import numpy as np
@@ -19,21 +18,7 @@ from app.studio.orientation import (GIZMO_WXYZ, gizmo_wxyz_from_tool, rpy_deg_fr
 from learner.synthetic import funnel_demo, peg_demo
 from scenes.frames import R_TOOL_DOWN, orientation_error, rotation_about, tool_rotation_from_rpy
 from scenes.teaching import SOFT_HOLD
-
-
-def drive(studio, until, timeout_s: float = 30.0, dt: float = 1 / 60) -> None:
-    deadline = time.monotonic() + timeout_s
-    while not until():
-        if time.monotonic() > deadline:
-            raise TimeoutError("the studio did not get there")
-        studio.tick(dt)
-        time.sleep(0.001)
-
-
-def run_for(studio, seconds: float, dt: float = 1 / 60) -> None:
-    t0 = studio.world.time
-    while studio.world.time - t0 < seconds:
-        studio.tick(dt)
+from studio_loop import drive, run_for
 
 
 def _studio(tmp_path, scene: str):

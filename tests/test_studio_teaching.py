@@ -13,21 +13,7 @@ import pytest
 
 from app.studio.intents import HandMove, Intent, Kind, Nudge, ToolDrag, vec3
 from learner.synthetic import funnel_demo
-
-
-def drive(studio, until, timeout_s: float = 30.0, dt: float = 1 / 60) -> None:
-    deadline = time.monotonic() + timeout_s
-    while not until():
-        if time.monotonic() > deadline:
-            raise TimeoutError("the studio did not get there")
-        studio.tick(dt)
-        time.sleep(0.001)
-
-
-def run_for(studio, seconds: float, dt: float = 1 / 60) -> None:
-    t0 = studio.world.time
-    while studio.world.time - t0 < seconds:
-        studio.tick(dt)
+from studio_loop import drive, run_for
 
 
 @pytest.fixture
