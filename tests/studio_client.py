@@ -24,11 +24,11 @@ def viser_client(studio, port: int):
     camera, as the page does first."""
     ws = connect(f"ws://127.0.0.1:{port}",
                  additional_headers={"Origin": f"http://127.0.0.1:{port}"}, subprotocols=[VISER_PROTOCOL], max_size=None)
-    n = len(studio.server.get_clients())
+    before = set(studio.server.get_clients())  # (one closing meanwhile may still be listed)
     send(ws, type="ViewerCameraMessage", wxyz=(1.0, 0.0, 0.0, 0.0), position=(1.0, 1.0, 1.0),
          fov=1.0, near=0.01, far=100.0, image_height=480, image_width=640,
          look_at=(0.0, 0.0, 0.0), up_direction=(0.0, 0.0, 1.0))
-    wait(lambda: len(studio.server.get_clients()) > n)
+    wait(lambda: bool(set(studio.server.get_clients()) - before))
     return ws
 
 
@@ -62,3 +62,24 @@ def notified(studio, n: int, timeout_s: float = 30.0) -> str:
         studio.tick(1 / 60, draw=False)
         time.sleep(0.01)
     return studio.state.notifications[-1][1]
+
+
+def received(ws, seconds: float) -> tuple[list[dict], int]:
+    """What the studio sends this tab within ``seconds``: its messages (viser's frames are
+    zstd-compressed msgpack, ``{"messages": [...]}``) and the bytes of the frames."""
+    import zstandard
+
+    messages, nbytes = [], 0
+    deadline = time.monotonic() + seconds
+    while (left := deadline - time.monotonic()) > 0:
+        try:
+            frame = ws.recv(timeout=left)
+        except TimeoutError:
+            break
+        nbytes += len(frame)
+        inner = int.from_bytes(frame[:8], "little")
+        size = int.from_bytes(frame[8:16], "little")
+        body = zstandard.ZstdDecompressor().decompress(frame[16:16 + size],
+                                                       max_output_size=inner)
+        messages += msgspec.msgpack.decode(body)["messages"]
+    return messages, nbytes

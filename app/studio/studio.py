@@ -18,14 +18,16 @@ spring until it lets go or disconnects (:class:`app.studio.hand.Hand`). One gizm
 the hand's, or the replay start's while the Replay tab's "Move the start" is ticked.
 
 The server answers only its own page (:mod:`app.studio.guard`: the WebSocket's Origin, and a
-per-run secret in the URL beyond loopback) and caps uploads before viser buffers them
-(:mod:`app.studio.upload_cap`).
+per-run secret in the URL beyond loopback), caps uploads before viser buffers them
+(:mod:`app.studio.upload_cap`) and checks every widget value a tab sends against the widget
+before viser keeps it (:mod:`app.studio.value_check`).
 """
 
 from __future__ import annotations
 
 import itertools
 import queue
+import sys
 import threading
 import time
 from dataclasses import replace
@@ -36,16 +38,17 @@ from typing import Callable
 import numpy as np
 import viser
 
+from app.files.session_folder import clean_sessions_folder
 from app.palette import CYAN, GOAL
 from learner.errors import ComplyError
 from learner.formats.limits import DEFAULT_LIMITS, Limits
 
-from . import guard, hand, hand_moves, recording, replays
+from . import guard, hand, hand_moves, recording, recovery, replays, value_check
 from .camera import aim_camera
 from .demo_store import working_store
 from .draw.mujoco_geoms import MjDrawing
 from .draw.overlays import build_overlays
-from .intents import Intent, Kind, UnknownIntent, UploadRefused
+from .intents import Intent, Kind, UnknownIntent, UploadRefused, ValueRefused
 from .learning import default_dof
 from .orientation import GIZMO_WXYZ
 from .port import Handler, Tab
@@ -75,9 +78,9 @@ TABS: tuple[Tab, ...] = (world, teach, learn, learn_export, replay, sessions)
 
 def handler_table() -> dict[Kind, Handler]:
     """Every intent kind's handler, gathered from the parts that own them (one each): the hand's
-    moves and the tabs."""
+    moves, the value check, the recovery of a cut-off recording and the tabs."""
     table: dict[Kind, Handler] = {}
-    for part in (hand_moves, *TABS):
+    for part in (hand_moves, value_check, recovery, *TABS):
         for kind, fn in part.HANDLERS.items():
             if kind in table:
                 raise RuntimeError(f"two handlers for {kind}: {table[kind]} and {fn}")
@@ -96,6 +99,8 @@ class Studio:
         self.world_factory = world_factory
         self.limits = limits  # what an upload may be (max_upload_bytes) and hold
         self.sessions_dir = Path(sessions_dir)
+        for note in clean_sessions_folder(self.sessions_dir):  # a killed save's or load's
+            print(f"comply studio: cleaned up {self.sessions_dir}/{note}", file=sys.stderr)
         self.examples_dir = examples_dir
         self.intents: queue.Queue[Intent] = queue.Queue()
         self.handlers = handler_table()
@@ -104,8 +109,11 @@ class Studio:
         self.server = guard.guarded_server(
             self.access, lambda: viser.ViserServer(host=host, port=port, verbose=verbose),
             self.refusals)
+        self.notices = value_check.Notices()  # refusal notifications per tab, bounded
         self.upload_cap = cap_uploads(self.server, limits.max_upload_bytes,
                                       self._upload_refused)
+        self.value_check = value_check.check_widget_values(self.server, self._value_refused)
+        self.server_gui = self.server.gui  # what every tab shows
         self.server.gui.configure_theme(show_share_button=False, control_width="large",
                                         dark_mode=False, show_logo=False)
         self.server.scene.set_up_direction("+z")
@@ -139,6 +147,7 @@ class Studio:
         self.server.on_client_connect(lambda c: aim_camera(c, self.world))
         self.server.on_client_disconnect(lambda c: self.submit(Intent(Kind.DISCONNECT, client=c)))
         refresh_session_list(self)
+        recovery.offer_left_behind(self)  # a recording a killed studio left: keep or discard?
         self.refresh_panels()
         if start_loop:
             self._thread = threading.Thread(target=self.run, name="comply-studio", daemon=True)
@@ -161,8 +170,15 @@ class Studio:
 
     def _upload_refused(self, client_id: int, filename: str, size: int, reason: str) -> None:
         """viser's event loop: an upload was refused before it was buffered (upload_cap)."""
-        self.submit(Intent(Kind.UPLOAD_REFUSED, UploadRefused(filename, size, reason),
-                           self.server.get_clients().get(client_id)))
+        if self.notices.allow(client_id):
+            self.submit(Intent(Kind.UPLOAD_REFUSED, UploadRefused(filename, size, reason),
+                               self.server.get_clients().get(client_id)))
+
+    def _value_refused(self, client_id: int, label: str, reason: str) -> None:
+        """viser's event loop: a widget value a tab sent was refused (value_check)."""
+        if self.notices.allow(client_id):
+            self.submit(Intent(Kind.VALUE_REFUSED, ValueRefused(label, reason),
+                               self.server.get_clients().get(client_id)))
 
     @property
     def world(self) -> WorldLink:
@@ -310,6 +326,7 @@ class Studio:
                             recording.finish_recording(self)
                         raise
                 s.sim_time_total_s += n * self.world.timestep
+            recording.flush_journal(self)  # the recording under way, written as it comes
             replays.poll_batch(self)
             s.force_contact = contact_by_force(s.force_contact, self.world.wrist_force())
         finally:
