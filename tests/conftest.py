@@ -63,3 +63,12 @@ def disk_full_after(monkeypatch):
 
         monkeypatch.setattr(files.tempfile, "mkstemp", mkstemp)
     return fill_after
+
+
+@pytest.fixture(scope="session")
+def trough_session(tmp_path_factory):
+    """A session folder of 4 scripted demonstrations of the two-phase ``trough-notch`` (issue
+    21), made once for the tests that learn, replay and export its chain."""
+    from scenes.teacher import teach_session
+    return teach_session("trough-notch", 4, tmp_path_factory.mktemp("trough") / "session",
+                         seed=3)

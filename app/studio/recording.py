@@ -21,7 +21,7 @@ import numpy as np
 from learner.errors import WriteError
 from scenes.sim import RECORDED
 
-from . import hand_moves
+from . import hand_moves, phase_marks
 from .journal import FLUSH_EVERY_S, Journal
 from .port import StudioPort
 from .session_list import refresh_session_list
@@ -121,6 +121,7 @@ def finish_recording(studio: StudioPort) -> None:
                        + stop_hint(demo.name, v, n_good))
     s.selected_demo = demo.name
     refresh_session_list(studio)  # the working session appears there
+    phase_marks.start(studio)  # a multi-phase scene: its phases, found off the loop
 
 
 def before_physics_step(studio: StudioPort) -> None:
