@@ -37,6 +37,7 @@ from app.fanout import Engine, ReplayTask, run_replay_task
 from learner import learn
 from learner.evaluation import direction_error_deg, phase_agreement, teacher_phase_labels
 from learner.formats.chain_learning import chain_of, segmentation_features
+from learner.formats.files import atomic_write
 from learner.phases.segment import decode_demo, segment
 from scenes.registry import scene_info
 
@@ -238,8 +239,7 @@ def main(argv=None) -> int:
     res = {"phases": {**by[args.teachers[0]], "by_teacher": by}}
     table(res).print(Console(width=160))
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(res, fh, indent=2, default=float)
+        atomic_write(args.json, json.dumps(res, indent=2, default=float).encode())
     return 0
 
 
