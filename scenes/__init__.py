@@ -17,7 +17,9 @@ Public API (one concept per module):
 - :mod:`scenes.teaching`: ``SpringController`` (``set_anchor(p)``,
   ``set_orientation_anchor(R)``), the operator's hand; ``SOFT_HOLD``, a loose grip.
 - :mod:`scenes.impedance`: ``ImpedanceController.from_spec(spec)`` (6-D for a 6-D spec),
-  ``.stiff_baseline(d, v)``.
+  ``.stiff_baseline(d, v)``; ``dynamics`` in :data:`scenes.impedance.DYNAMICS`.
+- :mod:`scenes.compiled_control`: the ``"mujoco-compiled"`` control periods, in C
+  (``scenes/compiled/``, built by ``pip install -e .``); ``CompiledControlMissing``.
 - :mod:`scenes.replay`: ``ReplayRun(world, spec, start, sim=None, start_rpy_deg=None)``
   (``tick()``, ``done``, ``result()``),
   ``run_replay(world, spec, start, baseline=None, start_rpy_deg=None) -> ReplayResult``,
@@ -35,5 +37,5 @@ Public API (one concept per module):
 Its speed against raw ``mj_step`` is measured by :mod:`app.bench.speed`.
 
 Errors (all :class:`learner.errors.ComplyError`): ``SceneError``, ``UnreachableStart``,
-``StartInsideFixture``, ``SimulationUnstable``, ``TeacherError``.
+``StartInsideFixture``, ``SimulationUnstable``, ``TeacherError``, ``CompiledControlMissing``.
 """

@@ -44,6 +44,10 @@ controller, and ``mj_step2`` (bit for bit the step ``mj_step`` makes, Euler inte
 the same arm (the same MJCF; pinocchio's tip frame and MuJoCo's site ``tip`` are the same point,
 no gravity compensation, the armature only in the mass matrix), so the torques agree to rounding
 (``tests/test_scenes_recorded_runs.py`` measures how far; docs/scenes.md, Speed, what it costs).
+``"mujoco-compiled"``: the ``"mujoco"`` path with its control periods in C
+(:mod:`scenes.compiled_control`): :meth:`ImpedanceController.run_periods` runs every period up
+to the next 100 Hz tick in one call, the 100 Hz update (Eq. 12, the stopping rule) in Python
+between calls; a recording runs the ``"mujoco"`` path's Python (the same law, the same arrays).
 """
 
 from __future__ import annotations
@@ -58,6 +62,7 @@ import mujoco
 from learner.controller import DAMPING_RATIO, K_ROT_HOLD, PUSH_LIMIT
 from learner.errors import ComplyError
 
+from . import compiled_control
 from .frames import R_TOOL_DOWN, rotation_about
 from .robot import N_JOINTS
 from .task_space import TaskSpace, rotation_error_map, small_rotation_error
@@ -65,9 +70,9 @@ from .task_space import TaskSpace, rotation_error_map, small_rotation_error
 _frame_jacobian, _nonlinear = pin.computeFrameJacobian, pin.nonLinearEffects
 _add, _subtract = np.add, np.subtract  # called with a positional out (cheaper than out=)
 _LWA = pin.LOCAL_WORLD_ALIGNED
-_jac_site = mujoco.mj_jacSite
+_jac_site, _step1 = mujoco.mj_jacSite, mujoco.mj_step1
 #: Where the controller's Jacobian and bias forces come from (module docstring).
-DYNAMICS = ("pinocchio", "mujoco")
+DYNAMICS = ("pinocchio", "mujoco", "mujoco-compiled")
 
 K_PAPER = 500.0  # [N/m] the paper's k (Eq. 10-11)
 M_REF = 1.5  # [kg] reference Cartesian mass for D
@@ -119,7 +124,11 @@ class ImpedanceController:
             raise ComplyError(f"dynamics: expected one of {', '.join(DYNAMICS)}, got "
                               f"{dynamics!r}")
         self.dynamics = dynamics
-        self._mujoco = dynamics == "mujoco"
+        self._mujoco = dynamics != "pinocchio"
+        self._compiled = dynamics == "mujoco-compiled"
+        if self._compiled:
+            compiled_control.library()  # not built: CompiledControlMissing, here, in one line
+        self._periods = None  # the compiled side, bound at reset
         self.K = np.asarray(stiffness, dtype=float).reshape(3, 3)
         d = np.asarray(direction, dtype=float)
         self.d = d / np.linalg.norm(d)
@@ -158,6 +167,11 @@ class ImpedanceController:
         return self._mujoco
 
     @property
+    def runs_periods(self) -> bool:
+        """True when the simulator hands its control periods to :meth:`run_periods` (compiled)."""
+        return self._compiled
+
+    @property
     def cartesian_force(self) -> np.ndarray:
         """(3,) [N] ``K (x* - x) - D ẋ`` of the last step (Eq. 8; a copy)."""
         return self._W[:3].copy()
@@ -188,6 +202,15 @@ class ImpedanceController:
         return cls(spec.stiffness, spec.direction, spec.speed, params, R_hold,
                    rotational_stiffness=rot.stiffness, rotational_direction=rot.direction,
                    rotational_speed=rot.speed, dynamics=dynamics)
+
+    @classmethod
+    def twin_of(cls, controller: "ImpedanceController", dynamics: str = "pinocchio"):
+        """A controller of this class with ``controller``'s gains, direction, speeds and hold,
+        its J and f_dyn from ``dynamics`` (the tests' references)."""
+        c = controller
+        return cls(c.K, c.d, c.speed, c.params, c.R_hold, rotational_stiffness=c.K_rot,
+                   rotational_direction=c.d_rot, rotational_speed=c.rotational_speed,
+                   dynamics=dynamics)
 
     @classmethod
     def stiff_baseline(cls, direction, speed: float, k: float = K_STIFF, R_hold=R_TOOL_DOWN,
@@ -226,6 +249,9 @@ class ImpedanceController:
             self._dR = rotation_about(self.d_rot, self.rotational_speed * sim.control_period)
             self._drK = self.d_rot @ self.K_rot
         self._W[:] = 0.0
+        if self._compiled:  # bound after q_posture: the C side keeps its own copy of q₀
+            self._periods = compiled_control.CompiledPeriods(sim, self, self.task.J, self._W,
+                                                             self.task.tau_posture)
 
     def _bind_mujoco(self, sim) -> None:
         """The MuJoCo path's arrays, bound once (MjData's buffers never move): views of the tip
@@ -301,6 +327,17 @@ class ImpedanceController:
         self._KD.dot(z, W)
         Wx.dot(Jx, ctrl)  # [W; 1; 1] @ [J; f_dyn; N τ_posture] = Jᵀ W + f_dyn + N τ_posture
 
+    def run_periods(self, sim, n_steps: int) -> None:
+        """``dynamics="mujoco-compiled"``: ``n_steps`` physics steps from a control step, up to
+        the next 100 Hz tick at most, in one C call (:mod:`scenes.compiled_control`). At a tick
+        ``mj_step1`` runs here first, so that the 100 Hz update (Eq. 12, the stopping rule, R*'s
+        turn) reads the tip at the current state, as :meth:`compute` reads it."""
+        tick = sim.control_tick
+        if tick:
+            _step1(sim.model, sim.data)
+            self._on_tick(self._x)
+        self._periods.run(self, n_steps, sim.control_every, tick)
+
     def _on_tick(self, x) -> None:
         """The 100 Hz update: Eq. 12 under the stopping rule, and the target orientation's turn."""
         self.holding = self.push(x) >= self.params.push_limit
@@ -338,13 +375,6 @@ class PlainImpedanceController(ImpedanceController):
             raise ComplyError("PlainImpedanceController: the reference uses pinocchio's "
                               "dynamics only")
         super().__init__(*args, **kwargs)
-
-    @classmethod
-    def twin_of(cls, controller: ImpedanceController) -> "PlainImpedanceController":
-        """The plain controller with ``controller``'s gains, direction, speeds and hold."""
-        c = controller
-        return cls(c.K, c.d, c.speed, c.params, c.R_hold, rotational_stiffness=c.K_rot,
-                   rotational_direction=c.d_rot, rotational_speed=c.rotational_speed)
 
     def reset(self, sim) -> None:
         super().reset(sim)

@@ -9,7 +9,9 @@ with ``reset(sim)`` and ``compute(sim)``; ``compute`` writes ``sim.data.ctrl`` (
 A controller whose ``needs_mj_step1`` is true reads MuJoCo's own position- and velocity-dependent
 quantities instead (``scenes.impedance``, ``dynamics="mujoco"``): its control steps run as
 ``mj_step1``, ``compute``, ``mj_step2``, which is bit for bit the step ``mj_step`` makes (Euler
-integrator), with those quantities computed at the current state first.
+integrator), with those quantities computed at the current state first. A controller whose
+``runs_periods`` is true (``dynamics="mujoco-compiled"``) is handed the control periods up to
+each 100 Hz tick instead (``run_periods(sim, n)``, one call into C), except while recording.
 
 Sensor convention (see :mod:`learner.demonstration`): MuJoCo's force sensor on site ``ft`` gives
 the force the sensor body exerts on the tool, in the site frame. The tool's equation of motion is
@@ -199,6 +201,9 @@ class Simulator:
         if lead:
             mj_step(m, d, lead)
             k += lead
+        if getattr(self.controller, "runs_periods", False):
+            self._run_periods(k, end)
+            return
         if getattr(self.controller, "needs_mj_step1", False):
             self._run_split(k, end)
             return
@@ -224,6 +229,18 @@ class Simulator:
             if rest:
                 mj_step(m, d, rest)
             k += every
+        self._step_count = end
+
+    def _run_periods(self, k: int, end: int) -> None:
+        """:meth:`_run_split`'s periods for a controller that runs them itself (compiled:
+        ``run_periods(sim, n)``), one call per stretch up to the next 100 Hz tick, so that its
+        100 Hz update runs in Python between calls."""
+        per, run = self._steps_per_sample, self.controller.run_periods
+        while k < end:
+            stop = min(end, k - k % per + per)
+            self._step_count = k
+            run(self, stop - k)
+            k = stop
         self._step_count = end
 
     def _run_recording(self, n: int) -> None:

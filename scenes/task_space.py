@@ -16,6 +16,8 @@ from scipy.linalg.lapack import dgesv as _gesv
 _frame_jacobian = pin.computeFrameJacobian
 _add, _subtract, _multiply = np.add, np.subtract, np.multiply
 _LWA = pin.LOCAL_WORLD_ALIGNED
+#: ε of the posture projector's ``(J Jᵀ + ε I)⁻¹`` (keeps it defined at a singular J)
+POSTURE_EPS = 1e-6
 
 
 def small_rotation_error(R_desired: np.ndarray, R: np.ndarray) -> np.ndarray:
@@ -47,7 +49,7 @@ class TaskSpace:
         self.twist = np.zeros(6)
         self.tau_posture = np.zeros(7)
         self._wrench = np.zeros(6)
-        self._eps = 1e-6 * np.eye(6)
+        self._eps = POSTURE_EPS * np.eye(6)
         self._v, self._w = np.zeros(7), np.zeros(7)  # posture refresh scratch
 
     def update(self, q, qd) -> None:
