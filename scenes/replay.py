@@ -35,6 +35,10 @@ from .sim import Simulator
 from .world import World
 
 BASELINES = ("stiff", "soft-wrist")
+#: Where a replay's controller takes J and f_dyn from unless told (:data:`scenes.impedance.DYNAMICS`:
+#: "pinocchio", the controller's own model; "mujoco-compiled", MuJoCo's, its control periods in C:
+#: docs/scenes.md, Speed). ``app.bench.speed`` measures the replays' controller.
+REPLAY_DYNAMICS = "pinocchio"
 MAX_DURATION_S = 30.0  # [s] the longest a replay runs unless its caller says otherwise
 K_ROT_SOFT = 2.0  # [N·m/rad] the soft-wrist baseline, about every axis (docs/six_d.md)
 
@@ -126,7 +130,7 @@ def place_at_start(sim: Simulator, start, R_tool=None) -> np.ndarray:
 
 def make_controller(spec, baseline: str | None = None, R_hold=R_TOOL_DOWN,
                     params: ImpedanceParams | None = None,
-                    dynamics: str = "pinocchio") -> ImpedanceController:
+                    dynamics: str = REPLAY_DYNAMICS) -> ImpedanceController:
     """The spec's impedance (6-D when the spec is; ``params``: its other gains, default
     :class:`ImpedanceParams`), or a baseline (:data:`BASELINES`), holding ``R_hold`` (3, 3);
     ``dynamics``: where its J and f_dyn come from (:data:`scenes.impedance.DYNAMICS`)."""
@@ -159,7 +163,7 @@ class ReplayRun:
     def __init__(self, world: World, spec, start, baseline: str | None = None,
                  max_duration: float | None = None, sim: Simulator | None = None,
                  start_rpy_deg=None, params: ImpedanceParams | None = None,
-                 dynamics: str = "pinocchio"):
+                 dynamics: str = REPLAY_DYNAMICS):
         if sim is not None and sim.world is not world:
             raise ComplyError("replay: the simulator given belongs to another world")
         self.world = world
@@ -221,7 +225,7 @@ class ReplayRun:
 def run_replay(world: World, spec, start, baseline: str | None = None,
                max_duration: float | None = None, start_rpy_deg=None,
                params: ImpedanceParams | None = None,
-               dynamics: str = "pinocchio") -> ReplayResult:
+               dynamics: str = REPLAY_DYNAMICS) -> ReplayResult:
     """Reproduce ``spec`` (a :class:`learner.LearnedSpec`, or anything with ``stiffness``,
     ``direction``, ``speed``; 6-D when it has a ``rotational`` part) from ``start`` (3,) [m],
     tilted by ``start_rpy_deg`` (3,) [deg] (None: pointing down), until settled or

@@ -35,7 +35,7 @@ from app.fanout import Engine, ReplayTask, run_replay_task
 from app.fanout.replay import world
 from learner.spec import DEFAULT_THETA_THRESHOLD
 from scenes.impedance import ImpedanceController
-from scenes.replay import place_at_start
+from scenes.replay import REPLAY_DYNAMICS, place_at_start
 from scenes.sim import CONTROL_EVERY, Simulator
 from scenes.world import build_world
 
@@ -47,7 +47,7 @@ from .section import Row, Section, Table
 _LWA = pin.LOCAL_WORLD_ALIGNED
 
 
-def _setup(scene: str, control_every: int):
+def _setup(scene: str, control_every: int, dynamics: str = REPLAY_DYNAMICS):
     world = build_world(scene)
     info = world.scene
     start = info.start_region.center + 0.03 * info.start_region.axis + [0.02, 0.0, 0.0]
@@ -55,17 +55,19 @@ def _setup(scene: str, control_every: int):
     K = 500.0 * np.outer(d, d)
     sim = Simulator(world, control_every=control_every)
     q0 = place_at_start(sim, start)
-    return world, sim, q0, (lambda: ImpedanceController(K, d, 0.04))
+    return world, sim, q0, (lambda: ImpedanceController(K, d, 0.04, dynamics=dynamics))
 
 
 def bench_speed(scene: str = "funnel", steps: int = 3000, repeats: int = 5,
-                control_every: int = CONTROL_EVERY) -> dict[str, float]:
+                control_every: int = CONTROL_EVERY,
+                dynamics: str = REPLAY_DYNAMICS) -> dict[str, float]:
     """``{sim_steps_per_s, raw_mj_step_per_s, ratio, ratio_min, ratio_max, replay_5s_seconds,
     control_hz, repeats}``; rates and ratio are medians over ``repeats`` (``ratio`` is the
     median of the per-repeat ratios, so it is not exactly raw/sim of the median rates). The
     controller is the Eq. 8 impedance controller with two compliant axes, run every
-    ``control_every`` physics steps (default 2: 500 Hz)."""
-    world, sim, q0, make = _setup(scene, control_every)
+    ``control_every`` physics steps (default 2: 500 Hz), its J and f_dyn from ``dynamics``
+    (:data:`scenes.impedance.DYNAMICS`; default: the replays' own, ``REPLAY_DYNAMICS``)."""
+    world, sim, q0, make = _setup(scene, control_every, dynamics)
     m = world.model
     tick = sim.steps_per_tick
     steps = max(tick, steps - steps % tick)
