@@ -16,7 +16,9 @@ for the code before as much as for the code after.
 The controller on MuJoCo's own J and bias forces (``dynamics="mujoco"``, not the default) is held
 to the plain pinocchio controller's torques at every control step, and to the recorded states
 where contact does not amplify rounding (:data:`MUJOCO_SAME_STATE`); the others keep their verdicts
-(the last test's docstring says what moved and by how much).
+(the last test's docstring says what moved and by how much). Its control periods in C
+(``dynamics="mujoco-compiled"``) are held to both, the plain controller and the Python MuJoCo path,
+at every control step, and to the same recorded states and verdicts.
 
 ``python tests/test_scenes_recorded_runs.py --record`` rewrites the file (only to record a change
 of outcome that is meant).
@@ -31,11 +33,12 @@ from collections.abc import Mapping
 from pathlib import Path
 from types import SimpleNamespace
 
+import mujoco
 import numpy as np
 import pytest
 
 from scenes.human_teacher import human_demonstration
-from scenes.impedance import PlainImpedanceController
+from scenes.impedance import ImpedanceController, PlainImpedanceController
 from scenes.replay import ReplayRun
 from scenes.teacher import scripted_demonstration
 from scenes.world import build_world
@@ -256,6 +259,75 @@ def test_with_mujoco_dynamics_the_torques_are_the_plain_ones_and_the_replay_ends
     assert beside.calls >= 500
     assert beside.max_relative_torque_difference < 1e-10
     assert beside.max_wrench_difference < 1e-11  # [N], [N·m]
+    want, got = recorded["replays"][name], replay_state(run)
+    assert (got["settled"], got["success"]) == (want["settled"], want["success"])
+    if name in MUJOCO_SAME_STATE:
+        for key in ("qpos", "qvel", "final_position", "anchor"):
+            np.testing.assert_allclose(got[key], want[key], rtol=0, atol=STATE_TOLERANCE,
+                                       err_msg=f"{name}: {key}")
+        assert abs(got["max_contact_force"] - want["max_contact_force"]) <= STATE_TOLERANCE
+    else:
+        np.testing.assert_allclose(got["final_position"], want["final_position"], rtol=0,
+                                   atol=1e-3)
+
+
+def _compiled_against_the_references(name: str) -> dict:
+    """The recorded replay on the compiled control periods, stepped one control period at a
+    time for its whole ``MAX_DURATION`` (stepping by periods or by 10 ms ticks gives the same
+    run bit for bit: tests/test_scenes_dynamics.py), and before each period, at the same state,
+    the plain controller (pinocchio) and the Python MuJoCo path (after an ``mj_step1`` of its
+    own, which changes nothing: MuJoCo recomputes the same stages). The largest differences."""
+    run = start_recorded_replay(name, dynamics="mujoco-compiled")
+    sim, fast, ctrl = run.sim, run.controller, run.sim.data.ctrl
+    plain = PlainImpedanceController.twin_of(fast)
+    python = ImpedanceController.twin_of(fast, dynamics="mujoco")
+    plain.reset(sim)
+    python.reset(sim)
+    out = dict.fromkeys(("plain", "plain_relative", "python", "wrench_plain", "wrench_python"),
+                        0.0)
+    periods = 0
+    while sim.t < run.max_duration - 1e-9:
+        plain.compute(sim)
+        tau_plain = ctrl.copy()
+        mujoco.mj_step1(sim.model, sim.data)
+        python.compute(sim)
+        tau_python = ctrl.copy()
+        sim.step(sim.control_every)  # the compiled period writes ctrl and steps
+        periods += 1
+        w = np.r_[fast.cartesian_force, fast.cartesian_torque]
+        for key, tau, ref in (("plain", tau_plain, plain), ("python", tau_python, python)):
+            out[key] = max(out[key], float(np.abs(ctrl - tau).max()))
+            out["wrench_" + key] = max(out["wrench_" + key], float(np.abs(
+                w - np.r_[ref.cartesian_force, ref.cartesian_torque]).max()))
+            assert fast.holding == ref.holding and np.array_equal(fast.anchor, ref.anchor)
+            assert np.array_equal(fast.R_target, ref.R_target)
+        out["plain_relative"] = max(out["plain_relative"], float(
+            np.abs(ctrl - tau_plain).max() / np.abs(tau_plain).max()))
+    assert periods == round(run.max_duration / (sim.control_every * sim.dt))
+    return out
+
+
+@pytest.mark.parametrize("name", sorted(REPLAYS))
+def test_the_compiled_periods_give_the_references_torques_at_every_control_step(name):
+    """Measured on this machine over the nine replays (1250 control steps each): against the
+    plain controller at most 1.3e-10 N·m, 4.1e-12 of that step's largest torque (peg-6d; the
+    Python MuJoCo path's own distance from it); against the Python MuJoCo path at most 1.4e-14
+    N·m, its wrench 1.8e-15 (the same law in another order of additions, C loops against
+    numpy's BLAS, and a Cholesky solve for the posture instead of LAPACK's LU)."""
+    got = _compiled_against_the_references(name)
+    assert got["plain_relative"] < 1e-10 and got["wrench_plain"] < 1e-11, got
+    assert got["python"] < 1e-12 and got["wrench_python"] < 1e-12, got  # [N·m], [N]
+
+
+@pytest.mark.parametrize("name", sorted(REPLAYS))
+def test_with_the_compiled_periods_a_replay_ends_as_with_mujocos_dynamics_from_python(recorded,
+                                                                                       name):
+    """The replay as it runs (10 ms ticks, one C call each) keeps every verdict; the replays
+    of :data:`MUJOCO_SAME_STATE` end within 1e-9 of the recorded states, the others within 1 mm
+    (contact amplifies rounding there: the previous test's docstring)."""
+    run = start_recorded_replay(name, dynamics="mujoco-compiled")
+    while not run.done:
+        run.tick()
     want, got = recorded["replays"][name], replay_state(run)
     assert (got["settled"], got["success"]) == (want["settled"], want["success"])
     if name in MUJOCO_SAME_STATE:
