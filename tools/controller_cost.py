@@ -18,7 +18,10 @@ other jobs do not count, their cache traffic still does); medians over ``repeats
   ``qfrc_bias``; the control step split into ``mj_step1``, controller, ``mj_step2``):
   ``split loop`` (the split alone), ``+ mj_jacSite``, ``no posture``, ``full controller``
   (pinned), ``unpinned`` (its torques differ from pinocchio's by rounding, so it ends within
-  1e-9 of the raw run's state instead of exactly on it).
+  1e-9 of the raw run's state instead of exactly on it);
+- ``compiled: unpinned``: ``dynamics="mujoco-compiled"`` driving the arm, its control periods in
+  C, one call per ``step()`` (:mod:`scenes.compiled_control`; it computes and writes the torques
+  itself, so it cannot be pinned; like ``mujoco: unpinned`` it ends within 1e-9 of the raw run).
 
 Prints each variant's sim/raw step rate (the benchmark's figure) and its cost beyond raw
 ``mj_step`` per control period (2 physics steps).
@@ -128,6 +131,7 @@ def main() -> None:
                                                                   dynamics="mujoco")),
         "mujoco: full": lambda: _Pinned(torques, make("mujoco")),
         "mujoco: unpinned": lambda: make("mujoco"),
+        "compiled: unpinned": lambda: make("mujoco-compiled"),
     }
     raw = mujoco.MjData(m)
 
@@ -156,7 +160,7 @@ def main() -> None:
     for _ in range(repeats):
         for name, controller in variants.items():
             t1, ts, t2 = run_raw(), run_sim(controller()), run_raw()
-            exact = name != "mujoco: unpinned"
+            exact = not name.endswith(": unpinned")
             if not (np.array_equal(sim.data.qpos, raw.qpos) if exact
                     else np.allclose(sim.data.qpos, raw.qpos, rtol=0, atol=1e-9)):
                 raise AssertionError(f"{name}: did not end in the raw run's state")

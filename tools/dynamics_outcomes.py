@@ -11,7 +11,8 @@ changed, how many replays ended in the same state to 1e-9 (joint positions and v
 tip, largest contact force, duration), and the largest differences of the final tip [m], the
 largest contact force [N] and the duration [s].
 
-``--against nudged`` compares the pinocchio path with itself, its torques multiplied by
+``--against mujoco-compiled``: the MuJoCo path with its control periods in C
+(:mod:`scenes.compiled_control`) instead. ``--against nudged`` compares the pinocchio path with itself, its torques multiplied by
 ``1 + 1e-13`` at every control step (a rounding-sized change, like the two dynamics' difference):
 how far contact alone carries such a difference. ``--only WORD``: the sets whose name holds it.
 """
@@ -94,7 +95,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--starts", type=int, default=10)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--against", choices=("mujoco", "nudged"), default="mujoco")
+    ap.add_argument("--against", choices=("mujoco", "mujoco-compiled", "nudged"), default="mujoco")
     ap.add_argument("--only", default="")
     a = ap.parse_args()
     print(f"pinocchio against {a.against}")
