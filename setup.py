@@ -12,6 +12,8 @@ SOURCES = ["scenes/compiled/control_periods.c", "scenes/compiled/impedance_law.c
            "scenes/compiled/null_space.c"]
 
 # -ffp-contract=off: no fused multiply-adds, so the torques round the same on every x86-64 CPU
-setup(ext_modules=[Extension("scenes._control_periods", SOURCES, libraries=["m"],
+# optional=True: without a C compiler the install still succeeds; dynamics="mujoco-compiled" then
+# says in one line that it is not built (the default replays never need it)
+setup(ext_modules=[Extension("scenes._control_periods", SOURCES, libraries=["m"], optional=True,
                              depends=["scenes/compiled/impedance.h"],
                              extra_compile_args=["-std=c99", "-O2", "-ffp-contract=off"])])

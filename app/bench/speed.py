@@ -195,7 +195,23 @@ def step_rates(spec, scene: str, n_steps: int) -> dict:
     r.update(n_steps=n_steps, scene=scene,
              source=f"app.bench.speed.bench_speed (Eq. 8 impedance controller, controller at "
                     f"{r['control_hz']:g} Hz, median of {r['repeats']} repeats)")
+    compiled = compiled_rates(scene, n_steps)
+    if compiled is not None:
+        r["compiled"] = compiled
     return r
+
+
+def compiled_rates(scene: str, n_steps: int) -> dict | None:
+    """:func:`bench_speed` on the compiled control periods (``dynamics="mujoco-compiled"``, an
+    opt-in: the replays' default stays :data:`~scenes.replay.REPLAY_DYNAMICS`), in the same run
+    as the default's figure; None when the library is not built (``setup.py``)."""
+    from scenes.compiled_control import CompiledControlMissing
+    try:
+        c = dict(bench_speed(scene, steps=n_steps, dynamics="mujoco-compiled"))
+    except CompiledControlMissing:
+        return None
+    c["slowdown"] = float(c["ratio"])
+    return c
 
 
 def replay_rate(spec, scene: str, n_replays: int, engine: Engine, seed: int) -> dict:
@@ -276,6 +292,11 @@ def rows(res) -> Table:
             + (f" ({sp['ratio_min']:.2f}..{sp['ratio_max']:.2f})" if "ratio_min" in sp else ""),
             "×"],
            ["real-time factor (1 kHz physics)", cells.num(sp.get("realtime_factor"), ".1f"), "×"]]
+    if "compiled" in sp:  # the opt-in control periods in C, measured right after
+        c = sp["compiled"]
+        out.append(["slowdown, control periods in C (dynamics='mujoco-compiled', opt-in)",
+                    cells.num(c.get("slowdown"), ".2f")
+                    + f" ({c['ratio_min']:.2f}..{c['ratio_max']:.2f})", "×"])
     if "replays" in sp:
         r = sp["replays"]
         out.append([f"replays on {r['workers']} workers", cells.num(r["replays_per_s"], ".2f"),
