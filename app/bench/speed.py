@@ -35,7 +35,7 @@ from app.fanout import Engine, ReplayTask, run_replay_task
 from app.fanout.replay import world
 from learner.spec import DEFAULT_THETA_THRESHOLD
 from scenes.impedance import ImpedanceController
-from scenes.replay import place_at_start
+from scenes.replay import REPLAY_DYNAMICS, place_at_start
 from scenes.sim import CONTROL_EVERY, Simulator
 from scenes.world import build_world
 
@@ -47,7 +47,7 @@ from .section import Row, Section, Table
 _LWA = pin.LOCAL_WORLD_ALIGNED
 
 
-def _setup(scene: str, control_every: int):
+def _setup(scene: str, control_every: int, dynamics: str = REPLAY_DYNAMICS):
     world = build_world(scene)
     info = world.scene
     start = info.start_region.center + 0.03 * info.start_region.axis + [0.02, 0.0, 0.0]
@@ -55,17 +55,19 @@ def _setup(scene: str, control_every: int):
     K = 500.0 * np.outer(d, d)
     sim = Simulator(world, control_every=control_every)
     q0 = place_at_start(sim, start)
-    return world, sim, q0, (lambda: ImpedanceController(K, d, 0.04))
+    return world, sim, q0, (lambda: ImpedanceController(K, d, 0.04, dynamics=dynamics))
 
 
 def bench_speed(scene: str = "funnel", steps: int = 3000, repeats: int = 5,
-                control_every: int = CONTROL_EVERY) -> dict[str, float]:
+                control_every: int = CONTROL_EVERY,
+                dynamics: str = REPLAY_DYNAMICS) -> dict[str, float]:
     """``{sim_steps_per_s, raw_mj_step_per_s, ratio, ratio_min, ratio_max, replay_5s_seconds,
     control_hz, repeats}``; rates and ratio are medians over ``repeats`` (``ratio`` is the
     median of the per-repeat ratios, so it is not exactly raw/sim of the median rates). The
     controller is the Eq. 8 impedance controller with two compliant axes, run every
-    ``control_every`` physics steps (default 2: 500 Hz)."""
-    world, sim, q0, make = _setup(scene, control_every)
+    ``control_every`` physics steps (default 2: 500 Hz), its J and f_dyn from ``dynamics``
+    (:data:`scenes.impedance.DYNAMICS`; default: the replays' own, ``REPLAY_DYNAMICS``)."""
+    world, sim, q0, make = _setup(scene, control_every, dynamics)
     m = world.model
     tick = sim.steps_per_tick
     steps = max(tick, steps - steps % tick)
@@ -193,7 +195,23 @@ def step_rates(spec, scene: str, n_steps: int) -> dict:
     r.update(n_steps=n_steps, scene=scene,
              source=f"app.bench.speed.bench_speed (Eq. 8 impedance controller, controller at "
                     f"{r['control_hz']:g} Hz, median of {r['repeats']} repeats)")
+    compiled = compiled_rates(scene, n_steps)
+    if compiled is not None:
+        r["compiled"] = compiled
     return r
+
+
+def compiled_rates(scene: str, n_steps: int) -> dict | None:
+    """:func:`bench_speed` on the compiled control periods (``dynamics="mujoco-compiled"``, an
+    opt-in: the replays' default stays :data:`~scenes.replay.REPLAY_DYNAMICS`), in the same run
+    as the default's figure; None when the library is not built (``setup.py``)."""
+    from scenes.compiled_control import CompiledControlMissing
+    try:
+        c = dict(bench_speed(scene, steps=n_steps, dynamics="mujoco-compiled"))
+    except CompiledControlMissing:
+        return None
+    c["slowdown"] = float(c["ratio"])
+    return c
 
 
 def replay_rate(spec, scene: str, n_replays: int, engine: Engine, seed: int) -> dict:
@@ -274,6 +292,11 @@ def rows(res) -> Table:
             + (f" ({sp['ratio_min']:.2f}..{sp['ratio_max']:.2f})" if "ratio_min" in sp else ""),
             "×"],
            ["real-time factor (1 kHz physics)", cells.num(sp.get("realtime_factor"), ".1f"), "×"]]
+    if "compiled" in sp:  # the opt-in control periods in C, measured right after
+        c = sp["compiled"]
+        out.append(["slowdown, control periods in C (dynamics='mujoco-compiled', opt-in)",
+                    cells.num(c.get("slowdown"), ".2f")
+                    + f" ({c['ratio_min']:.2f}..{c['ratio_max']:.2f})", "×"])
     if "replays" in sp:
         r = sp["replays"]
         out.append([f"replays on {r['workers']} workers", cells.num(r["replays_per_s"], ".2f"),
