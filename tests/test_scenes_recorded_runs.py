@@ -259,7 +259,13 @@ def test_with_mujoco_dynamics_the_torques_are_the_plain_ones_and_the_replay_ends
     assert beside.calls >= 500
     assert beside.max_relative_torque_difference < 1e-10
     assert beside.max_wrench_difference < 1e-11  # [N], [N·m]
-    want, got = recorded["replays"][name], replay_state(run)
+    _ends_as_mujocos_dynamics(recorded["replays"][name], replay_state(run), name)
+
+
+def _ends_as_mujocos_dynamics(want: dict, got: dict, name: str) -> None:
+    """Every verdict as recorded; the replays of :data:`MUJOCO_SAME_STATE` end within
+    ``STATE_TOLERANCE`` of the recorded states, the others (contact amplifies rounding) within
+    1 mm."""
     assert (got["settled"], got["success"]) == (want["settled"], want["success"])
     if name in MUJOCO_SAME_STATE:
         for key in ("qpos", "qvel", "final_position", "anchor"):
@@ -328,16 +334,7 @@ def test_with_the_compiled_periods_a_replay_ends_as_with_mujocos_dynamics_from_p
     run = start_recorded_replay(name, dynamics="mujoco-compiled")
     while not run.done:
         run.tick()
-    want, got = recorded["replays"][name], replay_state(run)
-    assert (got["settled"], got["success"]) == (want["settled"], want["success"])
-    if name in MUJOCO_SAME_STATE:
-        for key in ("qpos", "qvel", "final_position", "anchor"):
-            np.testing.assert_allclose(got[key], want[key], rtol=0, atol=STATE_TOLERANCE,
-                                       err_msg=f"{name}: {key}")
-        assert abs(got["max_contact_force"] - want["max_contact_force"]) <= STATE_TOLERANCE
-    else:
-        np.testing.assert_allclose(got["final_position"], want["final_position"], rtol=0,
-                                   atol=1e-3)
+    _ends_as_mujocos_dynamics(recorded["replays"][name], replay_state(run), name)
 
 
 def record() -> None:
