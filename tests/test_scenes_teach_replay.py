@@ -12,7 +12,11 @@ from scenes.replay import run_replay
 from scenes.teacher import scripted_batch, scripted_demonstration
 from scenes.world import build_world
 
-CASES = [(name, "direct") for name in sorted(SCENES)] + [("valley", "indirect")]
+# one spec a scene: the multi-phase tasks learn and replay a chain (tests/test_learner_phases.py,
+# tests/test_cli_phases.py); one spec of trough-notch follows its first phase only (0/24 in the
+# bench's phases section)
+SINGLE = sorted(name for name, info in SCENES.items() if len(info.task_phases) == 1)
+CASES = [(name, "direct") for name in SINGLE] + [("valley", "indirect")]
 EXPECTED_AXES = {("valley", "indirect"): 2}
 MAX_DIRECTION_ERROR_DEG = 15.0
 
@@ -71,7 +75,7 @@ def test_the_learned_spec_gives_the_scenes_direction_and_axes(specs, case):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(SCENES))
+@pytest.mark.parametrize("name", SINGLE)
 def test_replay_from_inside_the_opening_reaches_the_goal_and_from_outside_does_not(specs, name):
     world, _, spec = specs[name, "direct"]
     rng = np.random.default_rng(11)
