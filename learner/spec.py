@@ -7,6 +7,15 @@ demonstrations to learn from) and :func:`learned_motion` (Eq. 4-7 over the batch
 of Eq. 12, v_des = 1/N Σ |v̄_i| unless given). ``estimator="geometric"`` (the 2017 family,
 :mod:`learner.geometric`) takes G1-G8 in place of Eq. 4-11, on the same Eq. 1-3 means.
 
+**Comply's defaults deviate from Eq. 7 and 9-11 as printed** (issue 19, docs/method.md): K has
+d stiff and the compliant axes perpendicular to d (``stiffness="perpendicular"``;
+``"paper"`` keeps Eq. 9-11), and θ⊥, the compliant motion's uncentred moments perpendicular to
+d (:mod:`learner.perpendicular`), decides the axis count (``axis_count="perpendicular"``;
+``"theta"`` keeps Eq. 7). θ is computed and reported either way, and the spec records which
+rules made it (``stiffness_rule``, ``axis_count``; a file without them reads as ``paper`` and
+``theta``, what made it). The geometric estimator has its own rules (G7-G8: K stiff along d,
+its θ against ``theta_threshold``) and records them so.
+
 The velocities come from the part of each in-contact phase where the tool moves
 (:mod:`learner.motion`), and :mod:`learner.checks` adds a plain sentence to ``warnings`` for
 everything in the data that makes the spec doubtful (empty when nothing is wrong).
@@ -31,8 +40,7 @@ import numpy as np
 from . import __version__
 from .checks import batch_warnings
 from .combine import (DEFAULT_ESTIMATOR, DEFAULT_MIN_COMPLIANCE_RATIO, ESTIMATORS, GEOMETRIC,
-                      Combined, count_compliant_axes, direction, has_compliant_motion, pca,
-                      theta)
+                      Combined, direction, has_compliant_motion, pca, theta)
 from .demonstration import Demonstration
 from .errors import ComplyError, LearningError
 from .geometric import DEFAULT_TOLERANCE_DEG as GEOMETRIC_TOLERANCE_DEG
@@ -40,10 +48,13 @@ from .geometric import combine as combine_geometric
 from .motion import GOOD, DemoReport, MotionConfig, judge_motion
 from .segmentation import SegmentationConfig
 from .single import DemoFeatures, demo_features
+from .perpendicular import (AXIS_COUNTS, DEFAULT_AXIS_COUNT, DEFAULT_AXIS_THRESHOLD,
+                            LEGACY_AXIS_COUNT, Perpendicular, count_axes, perpendicular)
 from .spec6 import (DEFAULT_K_ROT, DEFAULT_ROTATIONAL_THETA_THRESHOLD, DEFAULT_TORQUE_THRESHOLD,
                     MAX_K_ROT_N_M_PER_RAD, RotationalSpec, check_rotation_channels,
                     learn_rotational)
-from .stiffness import DEFAULT_K, right_handed, stiffness_matrix
+from .stiffness import (DEFAULT_K, DEFAULT_STIFFNESS_RULE, LEGACY_STIFFNESS_RULE,
+                        STIFFNESS_RULES, right_handed, stiffness_matrix)
 
 DEFAULT_THETA_THRESHOLD = 8.4  # the paper's Fig. 5
 #: ``learn(dof=...)``: 3, the paper's translation (the default), or 6, with rotation.
@@ -62,10 +73,14 @@ class LearnedMotion:
     """A learned compliant motion, everything in the world frame.
 
     direction (3,) unit d (Eq. 6); speed v_des [m/s] (Eq. 12); compliant_axes (n, 3) unit rows;
-    rotation R (3, 3) columns = eigenvectors of Σ_c, right-handed (Eq. 9); stiffness K (3, 3)
-    [N/m] (Eq. 9-11); eigenvalues_* (3,) largest first [(m/s)²]; v_f, v_c (N, 3) [m/s] per
-    demonstration (Eq. 2-3); warnings: plain sentences, empty when nothing is doubtful
-    (:mod:`learner.checks`).
+    rotation R (3, 3) right-handed, the frame K was built in: [c1, c2, d] for the
+    ``perpendicular`` stiffness rule, the eigenvectors of Σ_c for ``paper`` (Eq. 9); stiffness K
+    (3, 3) [N/m] (Eq. 9-11, :mod:`learner.stiffness`); eigenvalues_* (3,) largest first
+    [(m/s)²]; v_f, v_c (N, 3) [m/s] per demonstration (Eq. 2-3); theta: Eq. 7's θ, always
+    reported; axis_ratio: θ⊥ of :mod:`learner.perpendicular` (eigenvalues_perpendicular its
+    μ1, μ2), against axis_threshold; axis_count: which of the two decided n_compliant_axes;
+    warnings: plain sentences, empty when nothing is doubtful (:mod:`learner.checks`). A file
+    without ``stiffness_rule`` / ``axis_count`` reads as ``paper`` / ``theta``, what made it.
     """
 
     direction: np.ndarray
@@ -96,6 +111,11 @@ class LearnedMotion:
     #: the geometric estimator's intersection (:meth:`learner.geometric.GeometricResult.to_dict`);
     #: None for the 2016 family, whose JSON then has no ``geometric`` key
     geometric: dict | None = None
+    stiffness_rule: str = LEGACY_STIFFNESS_RULE  # learner.stiffness.STIFFNESS_RULES
+    axis_count: str = LEGACY_AXIS_COUNT  # learner.perpendicular.AXIS_COUNTS
+    axis_ratio: float = float("nan")  # θ⊥ (inf: μ2 = 0; nan: not computed, an old file)
+    axis_threshold: float = DEFAULT_AXIS_THRESHOLD
+    eigenvalues_perpendicular: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
     @property
     def n_demonstrations(self) -> int:
@@ -121,7 +141,10 @@ class LearnSettings:
     "no sliding" instead of failing on it; ``dof`` 3 or 6 (6: also the rotational half,
     :mod:`learner.spec6`: ``k_rot`` [N·m/rad], ``rotational_theta_threshold``,
     ``torque_threshold`` [N·m]); ``geometric_tolerance_deg``: δ of the geometric estimator
-    (:mod:`learner.geometric`, G3).
+    (:mod:`learner.geometric`, G3). ``stiffness`` (:data:`learner.stiffness.STIFFNESS_RULES`)
+    builds K; ``axis_count`` (:data:`learner.perpendicular.AXIS_COUNTS`; None: ``perpendicular``,
+    θ⊥ against ``axis_threshold``, for the 2016 estimators, the geometric estimator's own θ
+    otherwise) decides the number of compliant axes (module docstring).
     """
 
     estimator: str = DEFAULT_ESTIMATOR
@@ -137,6 +160,16 @@ class LearnSettings:
     rotational_theta_threshold: float = DEFAULT_ROTATIONAL_THETA_THRESHOLD
     torque_threshold: float = DEFAULT_TORQUE_THRESHOLD  # [N·m]
     geometric_tolerance_deg: float = GEOMETRIC_TOLERANCE_DEG  # [deg]
+    stiffness: str = DEFAULT_STIFFNESS_RULE
+    axis_count: str | None = None
+    axis_threshold: float = DEFAULT_AXIS_THRESHOLD
+
+    @property
+    def axis_rule(self) -> str:
+        """What decides the axis count: ``axis_count``, else the estimator family's default."""
+        if self.axis_count is not None:
+            return self.axis_count
+        return LEGACY_AXIS_COUNT if self.estimator == GEOMETRIC else DEFAULT_AXIS_COUNT
 
     @classmethod
     def checked(cls, force_threshold: float | None = None,
@@ -151,6 +184,22 @@ class LearnSettings:
         changes = {"segmentation": segmentation, "motion": motion}
         return replace(settings, **{k: v for k, v in changes.items() if v is not None})
 
+    def _check_rules(self) -> None:
+        if self.stiffness not in STIFFNESS_RULES:
+            raise ComplyError(f"stiffness: expected one of {', '.join(STIFFNESS_RULES)}, got "
+                              f"{self.stiffness!r}")
+        if self.axis_count is not None and self.axis_count not in AXIS_COUNTS:
+            raise ComplyError(f"axis count: expected one of {', '.join(AXIS_COUNTS)}, got "
+                              f"{self.axis_count!r}")
+        if not (math.isfinite(self.axis_threshold) and self.axis_threshold >= 1):
+            raise ComplyError(f"axis threshold: expected a number >= 1, got "
+                              f"{self.axis_threshold}")
+        if self.estimator == GEOMETRIC and (self.stiffness != "perpendicular"
+                                            or self.axis_rule != LEGACY_AXIS_COUNT):
+            raise ComplyError("the geometric estimator builds K stiff along d and counts the "
+                              "axes by its own θ (G7-G8): stiffness 'paper' and axis count "
+                              "'perpendicular' are for the 2016 estimators")
+
     def _check_ranges(self) -> None:
         if self.estimator not in ESTIMATORS:
             raise ComplyError(f"estimator: expected one of {', '.join(ESTIMATORS)}, got "
@@ -158,6 +207,7 @@ class LearnSettings:
         if not (math.isfinite(self.theta_threshold) and self.theta_threshold >= 1):
             raise ComplyError(f"theta threshold: expected a number >= 1, got "
                               f"{self.theta_threshold}")
+        self._check_rules()
         if not (math.isfinite(self.k) and 0 < self.k <= MAX_K_N_PER_M):
             raise ComplyError(f"k: expected a stiffness in (0, {MAX_K_N_PER_M:g}] N/m, got "
                               f"{self.k}")
@@ -248,8 +298,9 @@ def learned_motion(batch: Batch, settings: LearnSettings) -> LearnedMotion:
     if s.estimator == GEOMETRIC:  # G1-G8 of learner.geometric
         fam, geo = combine_geometric(v_mean, np.array([ft.f_mean for ft in features]), compliant,
                                      s.theta_threshold, s.k, s.geometric_tolerance_deg)
+        perp = perpendicular(fam.v_c, fam.direction)  # θ⊥ reported beside the G7 θ
     else:  # Eq. 4-11
-        fam, geo = _combine_2016(v_f, v_c, s.estimator, s.theta_threshold, s.k, compliant), None
+        (fam, perp), geo = _combine_2016(v_f, v_c, s, compliant), None
     d = fam.direction
     speed = float(np.mean(np.linalg.norm(v_mean, axis=1))) if s.v_des is None else float(s.v_des)
     if not speed > 0:
@@ -279,21 +330,28 @@ def learned_motion(batch: Batch, settings: LearnSettings) -> LearnedMotion:
         demonstrations=tuple(labels), covariance_centred=fam.centred, speed_source=source,
         segmentation=_segmentation_record(s.segmentation, s.motion),
         warnings=tuple(warnings), rotational=rotational, geometric=fam.geometric,
+        stiffness_rule=s.stiffness, axis_count=s.axis_rule,
+        axis_ratio=perp.ratio if n > 1 else float("inf"),
+        axis_threshold=float(s.axis_threshold), eigenvalues_perpendicular=perp.eigenvalues,
     )
 
 
-def _combine_2016(v_f: np.ndarray, v_c: np.ndarray, estimator: str, theta_threshold: float,
-                  k: float, compliant: bool) -> Combined:
-    """Eq. 4-11 on the Eq. 2-3 vectors (N, 3) [m/s]: the 2016 family."""
+def _combine_2016(v_f: np.ndarray, v_c: np.ndarray, s: LearnSettings,
+                  compliant: bool) -> tuple[Combined, Perpendicular]:
+    """Eq. 4-11 on the Eq. 2-3 vectors (N, 3) [m/s]: the 2016 family, K and the axis count by
+    the rules ``s`` names (module docstring), with θ⊥ (:mod:`learner.perpendicular`)."""
     pca_f, pca_c = pca(v_f), pca(v_c)  # Eq. 4-5
-    d = direction(v_f, estimator, pca_f)  # Eq. 6
+    d = direction(v_f, s.estimator, pca_f)  # Eq. 6
     th = theta(pca_c.eigenvalues)  # Eq. 7
-    n_axes = count_compliant_axes(th, theta_threshold, len(v_f), compliant)
-    R = right_handed(pca_c.eigenvectors)  # Eq. 9
-    K = stiffness_matrix(R, n_axes, k)  # Eq. 10-11
+    perp = perpendicular(v_c, d)  # θ⊥ and R = [c1, c2, d]
+    n = len(v_f)
+    n_axes = count_axes(s.axis_rule, th if n > 1 else float("inf"), s.theta_threshold,
+                        perp.ratio, s.axis_threshold, n, compliant)
+    R = perp.rotation if s.stiffness == "perpendicular" else right_handed(pca_c.eigenvectors)
+    K = stiffness_matrix(R, n_axes, s.k)  # Eq. 9-11 (learner.stiffness: the rule's R)
     return Combined(d, n_axes, R, K, th, pca_c.eigenvalues, pca_c.eigenvectors,
                     pca_f.eigenvalues, pca_f.eigenvectors, pca_f.mean, pca_c.mean, v_f, v_c,
-                    pca_c.centred)
+                    pca_c.centred), perp
 
 
 def _segmentation_record(segmentation: SegmentationConfig, motion: MotionConfig) -> dict:

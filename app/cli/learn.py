@@ -17,9 +17,10 @@ from learner.formats.plausibility import (MAX_DEMO_SPEED_M_S, MAX_POSITION_M,
                                           MAX_SAMPLE_INTERVAL_S, MIN_DEMO_SPEED_M_S)
 from learner.formats.chain_json import LearnedChain, save_chain
 from learner.formats.spec_json import LearnedSpec, save_spec
+from learner.perpendicular import AXIS_COUNTS, DEFAULT_AXIS_COUNT, DEFAULT_AXIS_THRESHOLD
 from learner.spec import DEFAULT_THETA_THRESHOLD
 from learner.spec6 import DEFAULT_K_ROT, DEFAULT_ROTATIONAL_THETA_THRESHOLD
-from learner.stiffness import DEFAULT_K
+from learner.stiffness import DEFAULT_K, DEFAULT_STIFFNESS_RULE, STIFFNESS_RULES
 
 DOWN = np.array([0.0, 0.0, -1.0])
 
@@ -67,8 +68,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--geometric-tolerance", type=float, default=GEOMETRIC_TOLERANCE_DEG,
                    metavar="DEG", help="geometric estimator: how far across a demonstration's "
                    f"arc a direction may lie [deg] (default {GEOMETRIC_TOLERANCE_DEG:g})")
-    p.add_argument("--theta-threshold", type=float, default=DEFAULT_THETA_THRESHOLD, metavar="T",
-                   help=f"θ above T means one compliant axis (default {DEFAULT_THETA_THRESHOLD})")
+    p.add_argument("--stiffness", choices=STIFFNESS_RULES, default=DEFAULT_STIFFNESS_RULE,
+                   help="how K is built: 'perpendicular' (d stiff, the compliant axes in the plane "
+                        "perpendicular to d; the default) or 'paper' (Eq. 9-11 as printed: the "
+                        "axes are Σ_c's eigenvectors; the 2016 estimators only)")
+    p.add_argument("--axis-count", choices=AXIS_COUNTS, default=None,
+                   help="what decides the number of compliant axes: 'perpendicular' (θ⊥, the "
+                        f"ratio of the compliant motion's moments perpendicular to d, above "
+                        f"--axis-threshold means one; the default) or 'theta' (Eq. 7 as printed, "
+                        "θ above --theta-threshold means one); both are reported")
+    p.add_argument("--axis-threshold", type=float, default=DEFAULT_AXIS_THRESHOLD, metavar="T",
+                   help=f"θ⊥ above T means one compliant axis (default {DEFAULT_AXIS_THRESHOLD:g}, "
+                        "chosen on held-out batches: docs/method.md)")
+    p.add_argument("--theta-threshold", type=float, default=None, metavar="T",
+                   help=f"θ above T means one compliant axis (default {DEFAULT_THETA_THRESHOLD}); "
+                        "giving it makes θ decide the axis count unless --axis-count says "
+                        "otherwise")
     p.add_argument("--k", type=float, default=DEFAULT_K, help=f"stiffness [N/m] (default {DEFAULT_K:g})")
     p.add_argument("--v-des", type=float, default=None, metavar="V",
                    help="desired speed [m/s] (default: the demonstrations' mean speed)")
@@ -114,14 +129,19 @@ def summary(spec: LearnedSpec) -> str:
     """A readable summary of a learned spec."""
     down = direction_error_deg(spec.direction, DOWN)
     theta = "inf" if not np.isfinite(spec.theta) else f"{spec.theta:.2f}"
+    ratio = "inf" if not np.isfinite(spec.axis_ratio) else f"{spec.axis_ratio:.2f}"
     decision = {0: "no compliant motion: stiff in every direction",
                 1: "1 compliant axis", 2: "2 compliant axes"}[spec.n_compliant_axes]
+    by_ratio = spec.axis_count == "perpendicular"
     lines = [
         f"learned from {spec.n_demonstrations} demonstration"
         f"{'s' if spec.n_demonstrations != 1 else ''} ({spec.estimator} estimator)",
         f"  direction d       {_vec(spec.direction)}  ({down:.1f} deg from straight down)",
         f"  speed v_des       {spec.speed:.4f} m/s ({spec.speed_source})",
-        f"  theta             {theta}  (threshold {spec.theta_threshold:g}) -> {decision}",
+        f"  theta_perp        {ratio}  (threshold {spec.axis_threshold:g})"
+        + (f" -> {decision}" if by_ratio else "  (reported; theta decides)"),
+        f"  theta (Eq. 7)     {theta}  (threshold {spec.theta_threshold:g})"
+        + ("  (reported; theta_perp decides)" if by_ratio else f" -> {decision}"),
     ]
     for i, axis in enumerate(spec.compliant_axes):
         lines.append(f"  compliant axis {i + 1}  {_vec(axis)}")
@@ -134,7 +154,9 @@ def summary(spec: LearnedSpec) -> str:
                      f"{max(g['mu_hat']):.2f})")
     lines.append("  eigenvalues Sc    " + " ".join(f"{v:.3g}" for v in spec.eigenvalues_compliant)
                  + "  (m/s)^2")
-    lines.append(f"  stiffness K [N/m] (k = {spec.k:g})")
+    rule = {"perpendicular": "d stiff, compliant axes perpendicular to d",
+            "paper": "Eq. 9-11 as printed"}[spec.stiffness_rule]
+    lines.append(f"  stiffness K [N/m] (k = {spec.k:g}; {rule})")
     lines.extend("    " + " ".join(f"{v:8.1f}" for v in row) for row in spec.stiffness)
     rot = spec.rotational
     if rot is not None:
@@ -179,7 +201,13 @@ def chain_summary(chain: LearnedChain) -> str:
 def run(args: argparse.Namespace) -> int:
     dof = parse_dof(args.dof)
     demos = load_demonstrations(args.paths)
-    kwargs = dict(estimator=args.estimator, theta_threshold=args.theta_threshold, k=args.k,
+    axis_count = args.axis_count or ("theta" if args.theta_threshold is not None
+                                     else DEFAULT_AXIS_COUNT)
+    theta_threshold = (DEFAULT_THETA_THRESHOLD if args.theta_threshold is None
+                       else args.theta_threshold)
+    kwargs = dict(estimator=args.estimator, theta_threshold=theta_threshold, k=args.k,
+                  stiffness=args.stiffness, axis_count=axis_count,
+                  axis_threshold=args.axis_threshold,
                   v_des=args.v_des, force_threshold=args.force_threshold,
                   allow_implausible=args.allow_implausible, skip_unusable=args.skip_unusable,
                   dof=dof, k_rot=args.k_rot,

@@ -13,8 +13,9 @@ from ..motion import MotionConfig
 from ..segmentation import SegmentationConfig
 from ..spec import (DEFAULT_DOF, DEFAULT_THETA_THRESHOLD, LearnSettings, learned_motion,
                     usable_batch)
+from ..perpendicular import DEFAULT_AXIS_THRESHOLD
 from ..spec6 import DEFAULT_K_ROT, DEFAULT_ROTATIONAL_THETA_THRESHOLD, DEFAULT_TORQUE_THRESHOLD
-from ..stiffness import DEFAULT_K
+from ..stiffness import DEFAULT_K, DEFAULT_STIFFNESS_RULE
 from .plausibility import check_batch
 from .spec_json import LearnedSpec
 
@@ -28,8 +29,17 @@ def learn(demos: Sequence[Demonstration], estimator: str = DEFAULT_ESTIMATOR,
           skip_unusable: bool = False, dof: int = DEFAULT_DOF, k_rot: float = DEFAULT_K_ROT,
           rotational_theta_threshold: float = DEFAULT_ROTATIONAL_THETA_THRESHOLD,
           torque_threshold: float = DEFAULT_TORQUE_THRESHOLD,
-          geometric_tolerance_deg: float = GEOMETRIC_TOLERANCE_DEG) -> LearnedSpec:
+          geometric_tolerance_deg: float = GEOMETRIC_TOLERANCE_DEG,
+          stiffness: str = DEFAULT_STIFFNESS_RULE, axis_count: str | None = None,
+          axis_threshold: float = DEFAULT_AXIS_THRESHOLD) -> LearnedSpec:
     """Learn a :class:`LearnedSpec` from demonstrations (Eq. 1-7, 9-12).
+
+    ``stiffness`` (:data:`learner.stiffness.STIFFNESS_RULES`): ``perpendicular`` (the default: d
+    stiff, the compliant axes perpendicular to it) or ``paper`` (Eq. 9-11 as printed).
+    ``axis_count`` (:data:`learner.perpendicular.AXIS_COUNTS`): ``perpendicular`` (θ⊥ against
+    ``axis_threshold``, the default of the 2016 estimators) or ``theta`` (Eq. 7's θ against
+    ``theta_threshold``; the geometric estimator's own θ, its only rule); θ is computed and
+    reported either way.
 
     ``dof=6`` learns the rotational half too (:mod:`learner.spec6`: ``k_rot`` [N·m/rad],
     ``rotational_theta_threshold``, ``torque_threshold`` [N·m]); every demonstration then needs
@@ -52,7 +62,8 @@ def learn(demos: Sequence[Demonstration], estimator: str = DEFAULT_ESTIMATOR,
         estimator=estimator, theta_threshold=theta_threshold, k=k, v_des=v_des,
         min_compliance_ratio=min_compliance_ratio, skip_unusable=skip_unusable, dof=dof,
         k_rot=k_rot, rotational_theta_threshold=rotational_theta_threshold,
-        torque_threshold=torque_threshold, geometric_tolerance_deg=geometric_tolerance_deg)
+        torque_threshold=torque_threshold, geometric_tolerance_deg=geometric_tolerance_deg,
+        stiffness=stiffness, axis_count=axis_count, axis_threshold=axis_threshold)
     batch = usable_batch(demos, settings)  # Eq. 1-3 per demonstration
     if not allow_implausible:
         check_batch(batch)  # mm for m, ms for s

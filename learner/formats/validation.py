@@ -40,16 +40,19 @@ from ..combine import DEFAULT_ESTIMATOR, ESTIMATORS
 from ..errors import FileFormatError
 from ..spec import DEFAULT_THETA_THRESHOLD, MAX_K_N_PER_M, MAX_SPEED_M_S
 from ..errors import ComplyError
+from ..perpendicular import AXIS_COUNTS, DEFAULT_AXIS_THRESHOLD, LEGACY_AXIS_COUNT
 from ..phases.features import FeatureConfig
 from ..phases.model import STATES_PER_PHASE, allowed_transitions
 from ..phases.transition import RULES
 from ..spec6 import (DEFAULT_K_ROT, DEFAULT_ROTATIONAL_THETA_THRESHOLD, DEFAULT_TORQUE_THRESHOLD,
                      MAX_K_ROT_N_M_PER_RAD, MAX_ROTATIONAL_SPEED_RAD_S)
+from ..stiffness import LEGACY_STIFFNESS_RULE, STIFFNESS_RULES, stiff_subspace_angle_deg
 
 MIN_STIFFNESS_ALONG_D = 0.01  # dᵀ K d / λ_max(K): the controller must be able to push along d
 _SYMMETRY_TOL = 1e-6  # relative to the largest |K_ij|
 _ZERO_TOL = 1e-6  # relative to λ_max(K): eigenvalues above -tol
 _AXIS_TOL = 1e-3  # |K c| / λ_max(K) along a compliant axis c; | |c| - 1 |
+MAX_PERPENDICULAR_ANGLE_DEG = 1.0  # [deg] d from K's stiff subspace in a "perpendicular" spec
 
 Reader = Callable[[Any, str, str], Any]  # (JSON value, key, source) -> the attribute's value
 Check = Callable[[Any, "Field", "Half", str], None]  # (half, field, table, source); raises
@@ -155,7 +158,7 @@ def _numbers_array(value: Any, key: str, source: str, want: str, ragged: str) ->
 def array(shape: tuple[int, ...] | None) -> Reader:
     """A list (of lists) of finite numbers of ``shape``; None: rows of 3 (any number of
     rows)."""
-    want = {None: "a list of rows of 3 numbers", (3,): "3 numbers",
+    want = {None: "a list of rows of 3 numbers", (3,): "3 numbers", (2,): "2 numbers",
             (3, 3): "a 3x3 matrix (3 lists of 3 numbers)"}[shape]
 
     def read(value: Any, key: str, source: str) -> np.ndarray:
@@ -268,6 +271,33 @@ def eigenvalues(half: Any, f: Field, table: Half, source: str) -> None:
     values = np.asarray(getattr(half, f.name), dtype=float)
     if values.shape != (3,) or not np.isfinite(values).all() or (values < -1e-12).any():
         raise _bad(source, f.key, "3 finite numbers >= 0", show=False)
+
+
+def plane_eigenvalues(half: Any, f: Field, table: Half, source: str) -> None:
+    """μ1, μ2 of the compliant motion in the plane perpendicular to d (θ⊥'s)."""
+    values = np.asarray(getattr(half, f.name), dtype=float)
+    if values.shape != (2,) or not np.isfinite(values).all() or (values < -1e-12).any():
+        raise _bad(source, f.key, "2 finite numbers >= 0", show=False)
+
+
+def one_of(choices: tuple[str, ...]) -> Check:
+    def check(half: Any, f: Field, table: Half, source: str) -> None:
+        if getattr(half, f.name) not in choices:
+            raise _bad(source, f.key, f"one of {', '.join(choices)}", getattr(half, f.name))
+    return check
+
+
+def stiffness_rule(half: Any, f: Field, table: Half, source: str) -> None:
+    """One of :data:`learner.stiffness.STIFFNESS_RULES`; ``perpendicular`` promises d in K's
+    stiff subspace (within :data:`MAX_PERPENDICULAR_ANGLE_DEG`), and a file that breaks the
+    promise is refused."""
+    one_of(STIFFNESS_RULES)(half, f, table, source)
+    if half.stiffness_rule == "perpendicular":
+        angle = stiff_subspace_angle_deg(np.asarray(half.stiffness, dtype=float),
+                                         np.asarray(half.direction, dtype=float))
+        if angle > MAX_PERPENDICULAR_ANGLE_DEG:
+            raise _bad(source, table.key("stiffness"), f"d in the stiff subspace of K (the "
+                       f"perpendicular rule; d is {angle:.1f}° from it)", show=False)
 
 
 def finite(half: Any, f: Field, table: Half, source: str) -> None:
@@ -444,6 +474,17 @@ TRANSLATIONAL = Half((
     Field("comply_version", "comply_version", text, default=lambda: "unknown"),
     Field("demonstrations", "demonstrations", texts, default=tuple),
     Field("warnings", "warnings", texts, default=tuple),
+    Field("stiffness_rule", "stiffness_rule", text, stiffness_rule,
+          default=lambda: LEGACY_STIFFNESS_RULE),
+    Field("axis_count", "axis_count", text, one_of(AXIS_COUNTS),
+          default=lambda: LEGACY_AXIS_COUNT),
+    Field("axis_ratio", "axis_ratio", theta_number,
+          theta_at_least_one("null or a number >= 1 (μ1 / μ2)"), default=lambda: math.nan,
+          write=_null_if_infinite),
+    Field("axis_threshold", "axis_threshold", number("a number >= 1"), _AT_LEAST_ONE,
+          default=lambda: DEFAULT_AXIS_THRESHOLD),
+    Field("eigenvalues_perpendicular", "eigenvalues_perpendicular", array((2,)),
+          plane_eigenvalues, default=lambda: np.zeros(2)),
 ))
 
 #: The rotational half of a 6-D spec (:class:`learner.spec6.RotationalSpec`): the same fields
@@ -583,13 +624,6 @@ def whole_numbers(value: Any, key: str, source: str) -> tuple[int, ...]:
                                               for v in value):
         raise _bad(source, key, "a list of integers", value)
     return tuple(value)
-
-
-def one_of(choices: tuple[str, ...]) -> Check:
-    def check(half: Any, f: Field, table: Half, source: str) -> None:
-        if getattr(half, f.name) not in choices:
-            raise _bad(source, f.key, f"one of {', '.join(choices)}", getattr(half, f.name))
-    return check
 
 
 def json_object(value: Any, key: str, source: str) -> dict:
