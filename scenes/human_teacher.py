@@ -16,7 +16,12 @@ demonstration's meta), and runs through the phases a person goes through, every 
    advances at its speed but never stretches the spring beyond push / k nor lets it go below a
    third of the ramped push; across ``u`` it follows the tool (30 ms), as a hand holding a
    sliding pen does. ``style="indirect"`` adds a drift along the fixture (0.6-0.9 × the speed)
-   for ``drift_s`` after the touch, toward and past the middle;
+   for ``drift_s`` after the touch, toward and past the middle, and on until the tool's path
+   since the touch has drifted at least ``min_drift_deg`` (20°) from straight across the valley:
+   a person who means an indirect path makes it visibly diagonal (with the drift for ``drift_s``
+   only, 18 % of the indirect demonstrations' in-contact paths drifted less than 15°, and 27 %
+   of what the learner sees of them, no more than a direct slide's aim error gives;
+   ``min_drift_deg=0`` is that teacher: docs/method.md);
 3. **hesitation**: once, mid-slide (when the tool has covered a drawn share of its sideways
    distance to the opening's axis, or a drawn time after the touch, whichever comes first), the
    hand holds still for ``hesitation_s``; the tool slows down to a stop, then the slide resumes;
@@ -96,7 +101,8 @@ class HumanParams:
     lift_mm: tuple[float, float] = (20.0, 40.0)  # [mm]
     lift_speed_mps: tuple[float, float] = (0.04, 0.08)  # [m/s]
     drift: tuple[float, float] = (0.6, 0.9)  # indirect: drift speed / hand speed
-    drift_s: tuple[float, float] = (0.6, 1.2)  # [s] indirect: how long the drift lasts
+    drift_s: tuple[float, float] = (0.6, 1.2)  # [s] indirect: how long the drift lasts...
+    min_drift_deg: float = 20.0  # [deg] ...at least, and until the path has drifted this far
     opening_error_mm: float = 3.0  # [mm] std of where the teacher believes the opening is
     failure_rate: float = 0.1
     stuck_lean_deg: tuple[float, float] = (10.0, 20.0)  # stuck_on_wall: beyond the felt force
@@ -204,6 +210,9 @@ class _Attempt:
     #: (3,) unit: the direction along which the hand keeps its place instead of following the
     #: tool (the scene's ``teacher_holds``), or None
     holds: np.ndarray | None = None
+    #: [deg] indirect: the drift goes on until the path since the touch has drifted this far
+    #: from straight across (:func:`_drifted_enough`); 0: for ``drift_s`` only
+    min_drift_deg: float = 0.0
 
 
 @dataclass
@@ -264,7 +273,7 @@ def human_demonstration(world: World, rng: np.random.Generator, noise_deg: float
             _press(h, a, info, t, x, f)
             if h.phase == "rest" and not task.last:  # arrived: on to the task's next phase
                 _next_phase(h, task, rng, noise_deg, t, x, sim.n_recorded)
-        if not _move_hand(h, a, t, x, u, v, dt, spring.k, task):
+        if not _move_hand(h, a, t, x, u, v, dt, spring.k, task, _drifting(h, a, info, t, x)):
             break
         tremor = (1e-3 * a.plan.tremor_mm * np.sin(h.phase_tremor) * a.w_tremor)
         h.phase_tremor += 2 * np.pi * a.plan.tremor_hz * dt + rng.normal(0.0, 0.05)
@@ -320,7 +329,26 @@ def _draw_attempt(info, rng: np.random.Generator, noise_deg: float, side: int | 
     w_tremor /= np.linalg.norm(w_tremor)
     phase_speed, phase_tremor = rng.uniform(0, 2 * np.pi, 2)
     return _Attempt(plan, failure, start, side, opening, axis, aim, drift, w_tremor,
-                    phase_speed, phase_tremor, info.teacher_holds)
+                    phase_speed, phase_tremor, info.teacher_holds,
+                    params.min_drift_deg if style == "indirect" else 0.0)
+
+
+def _drifted_enough(region, x, x_touch, min_drift_deg: float) -> bool:
+    """True when the tool's path from ``x_touch`` to ``x`` (3,) [m] has drifted at least
+    ``min_drift_deg`` from straight across the valley (``region``: the scene's start region,
+    along / across >= tan of it)."""
+    r = np.asarray(x, dtype=float) - np.asarray(x_touch, dtype=float)
+    along, across = abs(float(r @ region.v_dir)), abs(float(r @ region.u_dir))
+    return along >= np.tan(np.deg2rad(min_drift_deg)) * across
+
+
+def _drifting(h: _Hand, a: _Attempt, info, t: float, x: np.ndarray) -> bool:
+    """Whether the hand adds the indirect style's drift this tick: pressing, for ``drift_s``
+    after the touch and on until the path has drifted ``min_drift_deg`` (module docstring)."""
+    if h.phase != "press" or not a.drift.any():
+        return False
+    return (t - h.t_touch < a.plan.drift_s
+            or not _drifted_enough(info.start_region, x, h.x_touch, a.min_drift_deg))
 
 
 def _hand_intent(h: _Hand, a: _Attempt, rng: np.random.Generator, t: float, dt: float,
@@ -381,13 +409,14 @@ def _next_phase(h: _Hand, task: TaskPlan, rng: np.random.Generator, noise_deg: f
 
 
 def _move_hand(h: _Hand, a: _Attempt, t: float, x: np.ndarray, u: np.ndarray, v: float,
-               dt: float, k: float, task: TaskPlan) -> bool:
+               dt: float, k: float, task: TaskPlan, drifting: bool) -> bool:
     """Where the anchor goes this tick, by phase (``k`` [N/m] the spring's stiffness; ``task``
-    the task's phase, :meth:`scenes.phase_teacher.TaskPlan.follow`); False once the recording is
-    over (the tool lifted off and recorded for a while)."""
+    the task's phase, :meth:`scenes.phase_teacher.TaskPlan.follow`; ``drifting``: the indirect
+    style's drift is on, :func:`_drifting`); False once the recording is over (the tool lifted
+    off and recorded for a while)."""
     plan = a.plan
     if h.phase in ("approach", "press"):
-        push = u + (a.drift if h.phase == "press" and t - h.t_touch < plan.drift_s else 0.0)
+        push = u + (a.drift if drifting else 0.0)
         push = push / np.linalg.norm(push)
         lead = (h.hand - x) @ push
         across = (h.hand - x) - lead * push

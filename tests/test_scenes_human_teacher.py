@@ -129,3 +129,26 @@ def test_comply_teach_with_the_human_teacher_writes_its_parameters(tmp_path):
     assert session.meta["teacher"] == "human"
     for d in session.demonstrations:
         assert {"aim_error_deg", "failed", "failure", "human"} <= set(d.meta)
+
+
+def _drift_deg(info, demo) -> float:
+    """How far the in-contact path drifts from straight across the valley [deg]."""
+    c = np.flatnonzero(demo.contact)
+    dx = demo.x[c[-1]] - demo.x[c[0]]
+    region = info.start_region
+    return float(np.degrees(np.arctan2(abs(dx @ region.v_dir), abs(dx @ region.u_dir))))
+
+
+def test_an_indirect_demonstration_drifts_at_least_the_minimum_angle(valley):
+    """Issue 19: the drift for drift_s alone left this path 12.5° from a direct slide; the
+    teacher keeps drifting until it is at least min_drift_deg (20°) off, and a direct slide
+    is the same with either setting."""
+    def run(style, **kw):
+        return human_demonstration(valley, np.random.default_rng([19, 0]), style=style,
+                                   failure=None, params=HumanParams(**kw))
+    assert _drift_deg(valley.scene, run("indirect", min_drift_deg=0.0)) < 15.0
+    drifted = run("indirect")
+    assert _drift_deg(valley.scene, drifted) >= HumanParams().min_drift_deg
+    assert drifted.meta["reached_goal"]
+    a, b = run("direct"), run("direct", min_drift_deg=0.0)
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.f, b.f)
