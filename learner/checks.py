@@ -30,13 +30,19 @@ Thresholds are the named constants below; docs/method.md gives the measurements 
   simulated sessions and of synthetic batches with 20° of force noise; Eq. 6 as printed
   (``paper``) strays 18-90° on most of them, which is its error against the truth too.
 - **v_f spread**: the v_f directions spread about their mean direction so widely that the
-  standard error of that mean, rms angle / sqrt(N), exceeds ``MAX_D_UNCERTAINTY_DEG`` (15°). In
-  the simulated sessions the measured force of a slide is 15-25° from the batch's mean (friction
-  tilts it toward the slide, in opposite ways on opposite sides), which balanced batches cancel:
-  their d is within a few degrees, and they should not warn.
-- **One-sided batch**: every v_c within ``ONE_SIDED_MAX_ANGLE_DEG`` (60°) of their mean direction,
-  so the batch saw the task from one side only (the paper balances the valley's sides; one-sided
-  batches learned 11-18° errors in the simulated bench against 2-5° balanced, issue 11).
+  standard error of that mean exceeds ``MAX_D_UNCERTAINTY_DEG`` (15°). In the simulated
+  sessions the measured force of a slide is 15-25° from the batch's mean, on the walls' friction
+  cone 31° (friction tilts it with the slide, in opposite ways on opposite sides), which
+  balanced batches cancel: their d is within a few degrees, and they should not warn. So the
+  tilt that leans with each compliant motion is fitted and taken out of the spread, and what an
+  unbalanced batch keeps of it is added back (:func:`direction_uncertainty_deg`); for two
+  demonstrations, or a batch too one-sided to fit the lean, it is rms angle / sqrt(N).
+- **One-sided batch**: every v_c, seen in the plane perpendicular to d, within
+  ``ONE_SIDED_MAX_ANGLE_DEG`` (60°) of their mean direction, so the batch saw the task from one
+  side only (the paper balances the valley's sides; one-sided batches learned 11-18° errors in
+  the simulated bench against 2-5° balanced, issue 11). In 3-D the part of v_c along d, which a
+  force on the walls' friction cone adds the same way on both sides, made balanced valley
+  batches look one-sided (issue 19).
 """
 
 from __future__ import annotations
@@ -46,6 +52,7 @@ from typing import Sequence
 import numpy as np
 
 from .combine import DEFAULT_MIN_COMPLIANCE_RATIO, has_compliant_motion
+from .stiffness import plane_basis
 from .motion import MIN_MOVING_S, MIN_PATH_LENGTH_M, NO_SLIDING, DemoReport
 
 MAX_TRAVEL_TIME_S = 15.0  # [s] in-contact travel along d at v_des
@@ -56,6 +63,7 @@ MIN_COMPLIANCE_RATIO = DEFAULT_MIN_COMPLIANCE_RATIO  # |v_c| / |v̄| below: move
 MAX_D_FORCE_ANGLE_DEG = 15.0  # [deg] d from the mean force direction (at least)
 MAX_D_UNCERTAINTY_DEG = 15.0  # [deg] rms angle of the v_f about their mean, / sqrt(N)
 ONE_SIDED_MAX_ANGLE_DEG = 60.0  # [deg] every v_c within this of their mean direction
+MIN_LEAN_LEVERAGE = 0.5  # Σ |ĉ_i - mean ĉ|² below this: too one-sided to fit the force's lean
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -152,22 +160,48 @@ def direction_away_from_motion(d: np.ndarray, v_mean: np.ndarray) -> list[str]:
             "would drive the tool where no demonstration went"]
 
 
-def direction_uncertainty_deg(v_f: np.ndarray) -> tuple[float, float]:
-    """(rms angle of the v_f (N, 3) directions about their mean, its standard error rms/sqrt(N))
-    [deg]; (0, 0) for one demonstration."""
+def direction_uncertainty_deg(v_f: np.ndarray, v_c: np.ndarray | None = None
+                              ) -> tuple[float, float]:
+    """(rms angle of the v_f (N, 3) directions about their mean [deg], the standard error of
+    that mean direction [deg]); (0, 0) for one demonstration.
+
+    Without ``v_c`` the standard error is rms / sqrt(N). With the v_c (N, 3) and N >= 3 the
+    part of the spread that the compliant motion explains is taken out first: a slide's force
+    leans with it (friction, on the wall's cone), so the v_f tilts t_i (from their mean, in the
+    plane perpendicular to it) are fitted as t_i = a + τ ĉ_i, ĉ_i the unit compliant motion in
+    that plane. The standard error is then that of the residuals (2N - 3 degrees of freedom)
+    together with the lean τ |mean ĉ| that an unbalanced batch keeps; a balanced batch whose
+    forces lean 31° with each slide has none of it (docs/method.md). A batch whose ĉ hardly
+    differ (one-sided: the one-sided check speaks) keeps rms / sqrt(N)."""
     n = v_f.shape[0]
     u = _unit(v_f)
     mean = u.mean(axis=0)
     if n < 2 or np.linalg.norm(mean) < 1e-12:
         return 0.0, 0.0
     rms = float(np.sqrt(np.mean(_angle_deg(u, mean) ** 2)))
-    return rms, rms / np.sqrt(n)
+    if v_c is None or n < 3:
+        return rms, rms / np.sqrt(n)
+    E = plane_basis(mean / np.linalg.norm(mean))
+    t = np.degrees(u @ E)  # (N, 2) tilts, small-angle
+    c = np.asarray(v_c, dtype=float) @ E
+    keep = np.linalg.norm(c, axis=1) > 0
+    c_hat = _unit(c[keep])
+    tc, cc = t[keep] - t[keep].mean(axis=0), c_hat - c_hat.mean(axis=0)
+    spread = float(np.sum(cc ** 2))
+    if keep.sum() < 3 or spread < MIN_LEAN_LEVERAGE:
+        return rms, rms / np.sqrt(n)
+    tau = float(np.sum(tc * cc)) / spread
+    residual = float(np.sum((tc - tau * cc) ** 2))
+    se = np.sqrt(2.0 * residual / (2 * keep.sum() - 3)) / np.sqrt(keep.sum())
+    lean = abs(tau) * float(np.linalg.norm(c_hat.mean(axis=0)))
+    return rms, float(np.hypot(se, lean))
 
 
-def direction_spread(v_f: np.ndarray) -> list[str]:
-    """The standard error of the mean direction of the v_f (N, 3), from their spread about it."""
+def direction_spread(v_f: np.ndarray, v_c: np.ndarray | None = None) -> list[str]:
+    """The standard error of the mean direction of the v_f (N, 3), from their spread about it
+    (less what the compliant motions v_c explain, when given: :func:`direction_uncertainty_deg`)."""
     n = v_f.shape[0]
-    rms, se = direction_uncertainty_deg(v_f)
+    rms, se = direction_uncertainty_deg(v_f, v_c)
     if se <= MAX_D_UNCERTAINTY_DEG:
         return []
     return [f"d is uncertain: the demonstrations' v_f spread {rms:.0f}° (rms) about their mean, "
@@ -175,12 +209,16 @@ def direction_spread(v_f: np.ndarray) -> list[str]:
             "wanted): push more consistently, or give more demonstrations"]
 
 
-def one_sided(v_c: np.ndarray, v_mean: np.ndarray,
+def one_sided(v_c: np.ndarray, v_mean: np.ndarray, d: np.ndarray | None = None,
               min_ratio: float = MIN_COMPLIANCE_RATIO) -> list[str]:
-    """Every v_c (N, 3) within ONE_SIDED_MAX_ANGLE_DEG of their mean direction, counting the
-    demonstrations with compliant motion only (at least two of them)."""
+    """Every v_c (N, 3), seen in the plane perpendicular to ``d`` (all of v_c when None), within
+    ONE_SIDED_MAX_ANGLE_DEG of their mean direction, counting the demonstrations with compliant
+    motion only (at least two of them)."""
     ratio = np.linalg.norm(v_c, axis=1) / np.maximum(np.linalg.norm(v_mean, axis=1), 1e-300)
-    c = _unit(v_c[ratio >= min_ratio])
+    seen = np.asarray(v_c, dtype=float)
+    if d is not None:
+        seen = seen - np.outer(seen @ d, d) / float(d @ d)
+    c = _unit(seen[ratio >= min_ratio])
     if c.shape[0] < 2:
         return []
     mean = c.mean(axis=0)
@@ -210,7 +248,7 @@ def batch_warnings(d: np.ndarray, speed: float, speed_source: str, v_mean: np.nd
     travel = float(np.max((np.asarray(ends) - np.asarray(starts)) @ axis, initial=0.0))
     out = little_motion(reports, labels)
     out += speed_too_small(speed, travel, speed_source)
-    spread_se = direction_uncertainty_deg(v_f)[1]
+    spread_se = direction_uncertainty_deg(v_f, v_c)[1]
     tilt = max(END_TILT_ALLOWANCE_DEG, spread_se)
     out += ends_apart(axis, ends, labels, tilt)
     across_force = v_c if v_c_force is None else v_c_force
@@ -222,9 +260,9 @@ def batch_warnings(d: np.ndarray, speed: float, speed_source: str, v_mean: np.nd
         out += geometric_warnings(geometric, labels)
     out += direction_away_from_motion(d, v_mean)
     if geometric is None:
-        out += direction_spread(v_f)
+        out += direction_spread(v_f, v_c)
     if has_compliant_motion(v_mean, across_force, min_compliance_ratio):  # else v_c is noise
-        out += one_sided(v_c, v_mean, min_compliance_ratio)
+        out += one_sided(v_c, v_mean, axis, min_compliance_ratio)
     return out
 
 

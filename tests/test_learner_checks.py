@@ -152,17 +152,33 @@ def test_d_away_from_every_motion_warns():
 
 
 def test_a_wide_spread_of_v_f_warns():
-    """Forces tilted 40° about alternating horizontal axes: the v_f fan out 40° (rms) about
-    their mean, 20° of standard error for four."""
+    """Forces tilted 40° about each slide's own direction, alternately either way: the v_f fan
+    out 40° (rms) across the compliant motions, which no lean with the slide explains: 20° of
+    standard error for four."""
     from scipy.spatial.transform import Rotation
 
     demos = []
     for i, d in enumerate(_funnel(5)):
-        R = Rotation.from_rotvec(np.radians(40) * np.array([[1, 0, 0], [0, 1, 0]][i % 2])
-                                 * (-1) ** (i // 2)).as_matrix()
+        phi = d.meta["azimuth"]
+        R = Rotation.from_rotvec(np.radians(40) * np.array([np.cos(phi), np.sin(phi), 0.0])
+                                 * (-1) ** i).as_matrix()
         demos.append(Demonstration(d.t, d.x, d.f @ R.T, name=d.name))
     assert _has(learn(demos), "d is uncertain")
     assert not _has(learn(_funnel(5)), "d is uncertain")
+
+
+@pytest.mark.parametrize("make, limit_deg", [(_funnel, 15), (_valley, 8)])
+def test_forces_on_the_friction_cone_of_a_balanced_batch_do_not_warn(make, limit_deg):
+    """Issue 19: a wrist that reads the force on the wall (on its friction cone, 31° from the
+    push on a 45° wall at μ 0.25) leans every slide's force away from the bottom, the opposite
+    way on opposite sides. A balanced batch cancels it (the funnel's quadrants only roughly):
+    d stays within a few degrees, and neither "d is uncertain" (the lean is taken out of the
+    spread) nor "one-sided batch" (the compliant motions are compared perpendicular to d) may
+    fire (before issue 19 "d is uncertain" fired on 6 of these 8 batches, "one-sided" on 2)."""
+    for seed in range(4):
+        spec = learn(make(seed, mu=0.25))
+        assert direction_error_deg(spec.direction, DOWN) < limit_deg
+        assert spec.warnings == (), spec.warnings
 
 
 def test_a_one_sided_batch_warns():
