@@ -2,7 +2,10 @@
 
 A real robot has no ground truth, so every check here reads only what the learner has: the
 in-contact positions and forces, the Eq. 1-3 vectors and the learned d and v_des. Each check
-returns plain sentences (empty when nothing is wrong); :func:`batch_warnings` runs them all.
+returns plain sentences (empty when nothing is wrong); :func:`batch_checks` runs them all and
+sorts them into the spec's ``warnings`` (the spec is doubtful: what issue 19 measured to go with
+reproductions that fail) and ``notes`` (true of the data, but the specs it was true of did not
+fail: a demonstration that ended short, a one-sided batch whose spec has two compliant axes).
 Thresholds are the named constants below; docs/method.md gives the measurements behind them.
 
 - **Too little motion** in contact (:data:`learner.motion.MIN_MOVING_S`, ``MIN_PATH_LENGTH_M``).
@@ -10,14 +13,16 @@ Thresholds are the named constants below; docs/method.md gives the measurements 
   along d of the demonstrations must take at most ``MAX_TRAVEL_TIME_S`` (15 s), half the 30 s a
   replay is given by ``comply replay`` and the studio, the other half being left for the
   free-space approach and the lag of the impedance.
-- **Ends far apart along d**: every demonstration should end where the motion along d is
+- **Ends far apart along d** (a note): every demonstration should end where the motion along d is
   stopped (the bottom). One that ended more than ``END_SHORTFALL_M`` (10 mm) short of another,
   along d, probably stalled on the way, after allowing for d being ``END_TILT_ALLOWANCE_DEG`` off:
   ends spread sideways (along a valley's bottom line) by L would otherwise seem L · sin(error)
   apart along d (the allowance grows to d's standard error, below, when that is larger).
   "d" here and for the travel is the mean direction of the v_f (the robust d),
   whatever the estimator, so that a sideways d of Eq. 6 as printed (warned about below) does
-  not also turn sideways spread into shortfalls.
+  not also turn sideways spread into shortfalls. A note, not a warning: the specs of the 57
+  bench batches it was true of all reached the goal from every inside start (issue 19), the
+  other demonstrations carrying d and v_des.
 - **No compliant motion seen**: the tool moved along its own force, |v_c| < ``MIN_COMPLIANCE_RATIO``
   · |v̄| (rms over the batch: exactly when the spec has zero compliant axes; or per
   demonstration, named). That is what a teacher who aims at
@@ -30,7 +35,10 @@ Thresholds are the named constants below; docs/method.md gives the measurements 
   simulated sessions and of synthetic batches with 20° of force noise; Eq. 6 as printed
   (``paper``) strays 18-90° on most of them, which is its error against the truth too.
 - **v_f spread**: the v_f directions spread about their mean direction so widely that the
-  standard error of that mean exceeds ``MAX_D_UNCERTAINTY_DEG`` (15°). In the simulated
+  standard error of that mean exceeds ``MAX_D_UNCERTAINTY_DEG`` (25°: with d stiff and the
+  compliant axes perpendicular to it, specs up to 27° off reached the goal from every inside
+  start; a 45° wall at μ 0.25 lets the push slide the tool while it is within 31° of the
+  axis, Eq. 13; the paper's K needed 15°). In the simulated
   sessions the measured force of a slide is 15-25° from the batch's mean, on the walls' friction
   cone 31° (friction tilts it with the slide, in opposite ways on opposite sides), which
   balanced batches cancel: their d is within a few degrees, and they should not warn. So the
@@ -42,12 +50,19 @@ Thresholds are the named constants below; docs/method.md gives the measurements 
   side only (the paper balances the valley's sides; one-sided batches learned 11-18° errors in
   the simulated bench against 2-5° balanced, issue 11). In 3-D the part of v_c along d, which a
   force on the walls' friction cone adds the same way on both sides, made balanced valley
-  batches look one-sided (issue 19).
+  batches look one-sided (issue 19). A warning when the spec has one compliant axis (a funnel
+  seen from one side looks like a valley: the count rests on that side), a note when it has two
+  (K = k d dᵀ is compliant all around; d may lean, which the spread check weighs).
+- **One line of approach**: a one-axis spec whose demonstrations all touched within
+  ``ONE_LINE_M`` (12 mm) of one line across c2 (the stiff axis perpendicular to d): on the
+  bench, the one-axis specs that failed from inside starts were exactly these (4-7 mm, a tilted
+  funnel approached along one diameter), the valley's were all at least 19 mm wide (issue 19).
+  One demonstration is one line.
 """
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -61,8 +76,9 @@ END_SHORTFALL_M = 0.010  # [m] an end this far short of another along d
 END_TILT_ALLOWANCE_DEG = 5.0  # [deg] error of d allowed for when comparing ends along it
 MIN_COMPLIANCE_RATIO = DEFAULT_MIN_COMPLIANCE_RATIO  # |v_c| / |v̄| below: moved along its force
 MAX_D_FORCE_ANGLE_DEG = 15.0  # [deg] d from the mean force direction (at least)
-MAX_D_UNCERTAINTY_DEG = 15.0  # [deg] rms angle of the v_f about their mean, / sqrt(N)
+MAX_D_UNCERTAINTY_DEG = 25.0  # [deg] standard error of d (direction_uncertainty_deg)
 ONE_SIDED_MAX_ANGLE_DEG = 60.0  # [deg] every v_c within this of their mean direction
+ONE_LINE_M = 0.012  # [m] a one-axis batch's touch points this close to one line across c2
 MIN_LEAN_LEVERAGE = 0.5  # Σ |ĉ_i - mean ĉ|² below this: too one-sided to fit the force's lean
 
 
@@ -185,10 +201,12 @@ def direction_uncertainty_deg(v_f: np.ndarray, v_c: np.ndarray | None = None
     t = np.degrees(u @ E)  # (N, 2) tilts, small-angle
     c = np.asarray(v_c, dtype=float) @ E
     keep = np.linalg.norm(c, axis=1) > 0
+    if keep.sum() < 3:
+        return rms, rms / np.sqrt(n)
     c_hat = _unit(c[keep])
     tc, cc = t[keep] - t[keep].mean(axis=0), c_hat - c_hat.mean(axis=0)
     spread = float(np.sum(cc ** 2))
-    if keep.sum() < 3 or spread < MIN_LEAN_LEVERAGE:
+    if spread < MIN_LEAN_LEVERAGE:
         return rms, rms / np.sqrt(n)
     tau = float(np.sum(tc * cc)) / spread
     residual = float(np.sum((tc - tau * cc) ** 2))
@@ -232,17 +250,47 @@ def one_sided(v_c: np.ndarray, v_mean: np.ndarray, d: np.ndarray | None = None,
             "the other side(s)"]
 
 
-def batch_warnings(d: np.ndarray, speed: float, speed_source: str, v_mean: np.ndarray,
-                   f_hat: np.ndarray, v_f: np.ndarray, v_c: np.ndarray, starts: np.ndarray,
-                   ends: np.ndarray, reports: Sequence[DemoReport], labels: Sequence[str],
-                   min_compliance_ratio: float = MIN_COMPLIANCE_RATIO, geometric=None,
-                   v_c_force: np.ndarray | None = None) -> list[str]:
+def one_line(starts: np.ndarray, n_axes: int, c2: np.ndarray) -> list[str]:
+    """A one-axis spec whose demonstrations all touched (``starts`` (N, 3) [m], the first
+    in-contact positions) within ONE_LINE_M of one line across ``c2``, the stiff axis
+    perpendicular to d: nothing showed whether a start off that line needs compliance along c2
+    too."""
+    if n_axes != 1:
+        return []
+    extent = float(np.ptp(np.asarray(starts, dtype=float) @ np.asarray(c2, dtype=float)))
+    if extent >= ONE_LINE_M:
+        return []
+    n = len(starts)
+    who = "one demonstration" if n == 1 else (f"the {n} demonstrations touched within "
+                                              f"{1e3 * extent:.0f} mm of one line, which")
+    return [f"one line of approach: {who} shows one compliant axis but not whether a start off "
+            "that line needs compliance across it too (a funnel or a hole seen along one line "
+            "looks like a valley); add demonstrations from starts off that line"]
+
+
+class Checks(NamedTuple):
+    """What :func:`batch_checks` found: ``warnings`` (the spec is doubtful) and ``notes``
+    (facts about the data that did not make the measured specs fail: docs/method.md)."""
+
+    warnings: list[str]
+    notes: list[str]
+
+
+def batch_checks(d: np.ndarray, speed: float, speed_source: str, v_mean: np.ndarray,
+                 f_hat: np.ndarray, v_f: np.ndarray, v_c: np.ndarray, starts: np.ndarray,
+                 ends: np.ndarray, reports: Sequence[DemoReport], labels: Sequence[str],
+                 n_axes: int, c2: np.ndarray,
+                 min_compliance_ratio: float = MIN_COMPLIANCE_RATIO, geometric=None,
+                 v_c_force: np.ndarray | None = None) -> Checks:
     """Every check, in order. Arrays (N, 3), one row per demonstration learned from: v̄, f̂, v_f,
     v_c [m/s or unit] of the estimator; ``starts``, ``ends``: the first and last in-contact
-    positions [m]. With ``geometric`` (a :class:`learner.geometric.GeometricResult`) the checks of
-    d against the force are the geometric ones (:func:`geometric_warnings`: there d leaves the
-    force by design, up to the walls' slope) and ``v_c_force``, Eq. 3's v_c, says whether the
-    tool moved across its force at all."""
+    positions [m]; ``n_axes`` the spec's compliant axes and ``c2`` (3,) the stiff axis
+    perpendicular to d of its frame [c1, c2, d]. Ends that lie apart, and a one-sided batch of a
+    two-axis spec, are notes; everything else a warning. With ``geometric`` (a
+    :class:`learner.geometric.GeometricResult`) the checks of d against the force are the
+    geometric ones (:func:`geometric_warnings`: there d leaves the force by design, up to the
+    walls' slope) and ``v_c_force``, Eq. 3's v_c, says whether the tool moved across its force
+    at all."""
     d = np.asarray(d, dtype=float)
     axis = _unit(np.mean(v_f, axis=0))  # the robust d, whatever the 2016 estimator; the geometric d
     travel = float(np.max((np.asarray(ends) - np.asarray(starts)) @ axis, initial=0.0))
@@ -250,7 +298,7 @@ def batch_warnings(d: np.ndarray, speed: float, speed_source: str, v_mean: np.nd
     out += speed_too_small(speed, travel, speed_source)
     spread_se = direction_uncertainty_deg(v_f, v_c)[1]
     tilt = max(END_TILT_ALLOWANCE_DEG, spread_se)
-    out += ends_apart(axis, ends, labels, tilt)
+    notes = ends_apart(axis, ends, labels, tilt)
     across_force = v_c if v_c_force is None else v_c_force
     out += no_compliant_motion(v_mean, across_force, labels, min_compliance_ratio)
     if geometric is None:
@@ -262,8 +310,13 @@ def batch_warnings(d: np.ndarray, speed: float, speed_source: str, v_mean: np.nd
     if geometric is None:
         out += direction_spread(v_f, v_c)
     if has_compliant_motion(v_mean, across_force, min_compliance_ratio):  # else v_c is noise
-        out += one_sided(v_c, v_mean, axis, min_compliance_ratio)
-    return out
+        sided = one_sided(v_c, v_mean, axis, min_compliance_ratio)
+        if n_axes == 1:
+            out += sided
+        else:
+            notes += sided
+        out += one_line(starts, n_axes, c2)
+    return Checks(out, notes)
 
 
 def geometric_warnings(result, labels: Sequence[str]) -> list[str]:

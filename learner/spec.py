@@ -38,7 +38,7 @@ from typing import Sequence
 import numpy as np
 
 from . import __version__
-from .checks import batch_warnings
+from .checks import batch_checks
 from .combine import (DEFAULT_ESTIMATOR, DEFAULT_MIN_COMPLIANCE_RATIO, ESTIMATORS, GEOMETRIC,
                       Combined, direction, has_compliant_motion, pca, theta)
 from .demonstration import Demonstration
@@ -79,8 +79,8 @@ class LearnedMotion:
     [(m/s)²]; v_f, v_c (N, 3) [m/s] per demonstration (Eq. 2-3); theta: Eq. 7's θ, always
     reported; axis_ratio: θ⊥ of :mod:`learner.perpendicular` (eigenvalues_perpendicular its
     μ1, μ2), against axis_threshold; axis_count: which of the two decided n_compliant_axes;
-    warnings: plain sentences, empty when nothing is doubtful (:mod:`learner.checks`). A file
-    without ``stiffness_rule`` / ``axis_count`` reads as ``paper`` / ``theta``, what made it.
+    warnings: plain sentences, empty when nothing is doubtful, and notes: sentences true of the
+    data that do not make the spec doubtful (:mod:`learner.checks`). A file without ``stiffness_rule`` / ``axis_count`` reads as ``paper`` / ``theta``, what made it.
     """
 
     direction: np.ndarray
@@ -116,6 +116,7 @@ class LearnedMotion:
     axis_ratio: float = float("nan")  # θ⊥ (inf: μ2 = 0; nan: not computed, an old file)
     axis_threshold: float = DEFAULT_AXIS_THRESHOLD
     eigenvalues_perpendicular: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    notes: tuple[str, ...] = ()  # true of the data, not doubts about the spec (learner.checks)
 
     @property
     def n_demonstrations(self) -> int:
@@ -308,10 +309,11 @@ def learned_motion(batch: Batch, settings: LearnSettings) -> LearnedMotion:
     source = "demonstrations" if s.v_des is None else "given"
     starts = np.array([dm.x[ft.phase.start] for dm, ft in zip(demos, features)])  # (N, 3)
     ends = np.array([dm.x[ft.phase.stop - 1] for dm, ft in zip(demos, features)])  # (N, 3)
-    warnings = batch.skipped + batch_warnings(
+    checks = batch_checks(
         d, speed, source, v_mean, np.array([ft.f_hat for ft in features]), fam.v_f, fam.v_c,
-        starts, ends, batch.reports, [dm.label for dm in demos], s.min_compliance_ratio,
-        geometric=geo, v_c_force=v_c)
+        starts, ends, batch.reports, [dm.label for dm in demos], fam.n_axes,
+        perp.rotation[:, 1], s.min_compliance_ratio, geometric=geo, v_c_force=v_c)
+    warnings = batch.skipped + checks.warnings
     rotational = None
     if s.dof == 6:
         rotational, rotation_warnings = learn_rotational(
@@ -329,7 +331,8 @@ def learned_motion(batch: Batch, settings: LearnSettings) -> LearnedMotion:
         mean_vf=fam.mean_vf, mean_vc=fam.mean_vc, v_f=fam.v_f, v_c=fam.v_c,
         demonstrations=tuple(labels), covariance_centred=fam.centred, speed_source=source,
         segmentation=_segmentation_record(s.segmentation, s.motion),
-        warnings=tuple(warnings), rotational=rotational, geometric=fam.geometric,
+        warnings=tuple(warnings), notes=tuple(checks.notes), rotational=rotational,
+        geometric=fam.geometric,
         stiffness_rule=s.stiffness, axis_count=s.axis_rule,
         axis_ratio=perp.ratio if n > 1 else float("inf"),
         axis_threshold=float(s.axis_threshold), eigenvalues_perpendicular=perp.eigenvalues,

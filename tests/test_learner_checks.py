@@ -11,7 +11,8 @@ import pytest
 from conftest import run_comply
 from learner import Demonstration, LearnedSpec, LearningError, learn
 from learner.checks import (direction_against_force, direction_away_from_motion,
-                            direction_spread, ends_apart, no_compliant_motion, one_sided,
+                            direction_spread, ends_apart, no_compliant_motion, one_line,
+                            one_sided,
                             speed_too_small)
 from learner.errors import FileFormatError
 from learner.evaluation import direction_error_deg
@@ -85,8 +86,8 @@ def test_spread_check_uses_the_standard_error_of_the_mean_direction():
         a = np.radians(deg)
         return np.array([[np.sin(a), 0, -np.cos(a)], [-np.sin(a), 0, -np.cos(a)],
                          [0, np.sin(a), -np.cos(a)], [0, -np.sin(a), -np.cos(a)]])
-    assert direction_spread(fan(25)) == []  # 25° rms / sqrt(4) = 12.5°
-    assert "spread 35° (rms)" in direction_spread(fan(35))[0]  # 17.5°
+    assert direction_spread(fan(45)) == []  # 45° rms / sqrt(4) = 22.5°
+    assert "spread 55° (rms)" in direction_spread(fan(55))[0]  # 27.5°
 
 
 def test_one_sided_check():
@@ -152,15 +153,15 @@ def test_d_away_from_every_motion_warns():
 
 
 def test_a_wide_spread_of_v_f_warns():
-    """Forces tilted 40° about each slide's own direction, alternately either way: the v_f fan
-    out 40° (rms) across the compliant motions, which no lean with the slide explains: 20° of
-    standard error for four."""
+    """Forces tilted 60° about each slide's own direction, alternately either way: the v_f fan
+    out 60° (rms) across the compliant motions, which no lean with the slide explains: about
+    30° of standard error for four."""
     from scipy.spatial.transform import Rotation
 
     demos = []
     for i, d in enumerate(_funnel(5)):
         phi = d.meta["azimuth"]
-        R = Rotation.from_rotvec(np.radians(40) * np.array([np.cos(phi), np.sin(phi), 0.0])
+        R = Rotation.from_rotvec(np.radians(60) * np.array([np.cos(phi), np.sin(phi), 0.0])
                                  * (-1) ** i).as_matrix()
         demos.append(Demonstration(d.t, d.x, d.f @ R.T, name=d.name))
     assert _has(learn(demos), "d is uncertain")
@@ -187,7 +188,42 @@ def test_a_one_sided_batch_warns():
     assert not _has(learn(_valley(6)), "one-sided batch")
 
 
-def test_a_demonstration_that_stopped_half_way_warns():
+def test_one_line_check_known_answers():
+    c2 = np.array([1.0, 0, 0])
+    on_line = np.array([[0.003, 0.05, 0.02], [-0.004, -0.04, 0.03], [0.0, 0.01, 0.02]])
+    (w,) = one_line(on_line, 1, c2)
+    assert w.startswith("one line of approach: the 3 demonstrations touched within 7 mm")
+    assert one_line(on_line, 2, c2) == [] and one_line(on_line, 0, c2) == []
+    assert one_line(on_line + [[0.02, 0, 0], [0, 0, 0], [0, 0, 0]], 1, c2) == []  # 24 mm wide
+    assert one_line(on_line[:1], 1, c2)[0].startswith("one line of approach: one demonstration")
+
+
+def test_a_funnel_approached_along_one_diameter_warns():
+    """Issue 19: the one-axis specs that failed on the bench were tilted funnels approached
+    along one line; a valley approached from starts spread along it is not warned."""
+    rng = np.random.default_rng(21)
+    demos = [funnel_demo(rng, azimuth=a, name=f"f{i}")
+             for i, a in enumerate((0.0, np.pi, 0.0, np.pi))]
+    spec = learn(demos)
+    assert spec.n_compliant_axes == 1 and _has(spec, "one line of approach")
+    assert not _has(learn(_valley(6)), "one line of approach")
+
+
+def test_a_one_sided_batch_with_two_axes_is_noted_not_warned():
+    """Seen from one quadrant of a funnel, the spec has two compliant axes (K = k d dᵀ,
+    compliant all around): the one-sidedness goes into the notes."""
+    rng = np.random.default_rng(22)
+    demos = [funnel_demo(rng, azimuth=a, name=f"f{i}")
+             for i, a in enumerate(np.radians([0.0, 25.0, 50.0, 75.0]))]
+    spec = learn(demos)
+    assert spec.n_compliant_axes == 2
+    assert not _has(spec, "one-sided batch")
+    assert [n for n in spec.notes if n.startswith("one-sided batch")]
+
+
+def test_a_demonstration_that_stopped_half_way_is_noted():
+    """Named in the spec's notes, not its warnings: the specs of the bench's batches with such
+    a demonstration all reached the goal (issue 19, docs/method.md)."""
     demos = _valley(8)
     d = demos[1]
     phase = contact_phase(d)
@@ -195,8 +231,9 @@ def test_a_demonstration_that_stopped_half_way_warns():
     x = d.x.copy()
     x[half:] = x[half]  # stuck on the wall, still pushing
     demos[1] = Demonstration(d.t, x, d.f, name="stuck")
-    (w,) = _has(learn(demos), "ends:")
-    assert "stuck" in w and "v0" not in w
+    spec = learn(demos)
+    (w,) = [n for n in spec.notes if n.startswith("ends:")]
+    assert "stuck" in w and "v0" not in w and not _has(spec, "ends:")
 
 
 def test_a_tiny_speed_warns():

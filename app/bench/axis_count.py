@@ -321,7 +321,7 @@ def warnings_check(groups: dict[str, dict[str, DemoSet]], workers: int,
                 items.append((SCENE_OF[name], spec))
     outcomes = replay_all(items, workers, cache, desc="replays, every taught batch")
     out: dict = {"records": [], "refused": refused, "failing": 0, "failing_warned": 0,
-                 "clean": 0, "clean_warned": 0, "kinds": {}}
+                 "clean": 0, "clean_warned": 0, "kinds": {}, "notes": {}}
     for (group, name, i, spec), ok in zip(specs, outcomes):
         kinds = sorted({warning_kind(w) for w in spec.warnings} - {"left out (skip_unusable)"})
         failing = sum(ok) < FAILING * len(ok)
@@ -330,6 +330,8 @@ def warnings_check(groups: dict[str, dict[str, DemoSet]], workers: int,
         out[key + "_warned"] += bool(kinds)
         for k in kinds:
             out["kinds"].setdefault(k, [0, 0])[0 if failing else 1] += 1
+        for k in sorted({warning_kind(n) for n in spec.notes}):
+            out["notes"].setdefault(k, [0, 0])[0 if failing else 1] += 1
         out["records"].append({"group": group, "setup": name, "batch": i, "success": sum(ok),
                                "n": len(ok), "warnings": kinds})
     return out
@@ -342,6 +344,7 @@ def warnings_markdown(check: dict) -> str:
              f"of them warned {cw} ({100 * cw / max(c, 1):.1f} %)", "",
              "| warning | failing specs | clean specs |", "|---|---|---|"]
     lines += [f"| {k} | {v[0]} | {v[1]} |" for k, v in sorted(check["kinds"].items())]
+    lines += [f"| (note) {k} | {v[0]} | {v[1]} |" for k, v in sorted(check["notes"].items())]
     lines += ["", "failing specs: " + "; ".join(
         f"{r['group']} {r['setup']} #{r['batch']} {r['success']}/{r['n']} "
         f"[{', '.join(r['warnings']) or 'no warning'}]" for r in check["records"]
@@ -355,6 +358,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--only", choices=("statistics", "drift", "stiffness", "warnings"))
     p.add_argument("--json", type=Path, help="also write the figures as JSON here")
+    p.add_argument("--groups", default="bench,test",
+                   help="warnings: the seed groups whose taught batches are replayed")
     p.add_argument("--train-only", action="store_true",
                    help="statistics: the train batches only (how the statistic is chosen)")
     args = p.parse_args(argv)
@@ -377,7 +382,7 @@ def main(argv: list[str] | None = None) -> None:
             print(stiffness_markdown(results["stiffness"]))
         if args.only in (None, "warnings"):
             results["warnings"] = warnings_check(
-                {g: demo_sets(g, args.workers, args.cache) for g in ("bench", "test")},
+                {g: demo_sets(g, args.workers, args.cache) for g in args.groups.split(",")},
                 args.workers, args.cache)
             print(warnings_markdown(results["warnings"]))
     finally:

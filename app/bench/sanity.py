@@ -49,6 +49,7 @@ KINDS = (
     ("d:", "forces cancel"),
     ("d is", "d away from the mean force"),
     ("one-sided", "one-sided batch"),
+    ("one line", "one line of approach"),
 )
 
 

@@ -218,6 +218,8 @@ def run(args: argparse.Namespace) -> int:
     chain = isinstance(spec, LearnedChain)
     for warning in spec.all_warnings() if chain else spec.warnings:
         print(f"comply: warning: {warning}", file=sys.stderr)
+    for note in spec.notes:
+        print(f"comply: note: {note}", file=sys.stderr)
     if args.out:
         (save_chain if chain else save_spec)(spec, args.out)
     if args.json:

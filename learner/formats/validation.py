@@ -474,6 +474,7 @@ TRANSLATIONAL = Half((
     Field("comply_version", "comply_version", text, default=lambda: "unknown"),
     Field("demonstrations", "demonstrations", texts, default=tuple),
     Field("warnings", "warnings", texts, default=tuple),
+    Field("notes", "notes", texts, default=tuple),
     Field("stiffness_rule", "stiffness_rule", text, stiffness_rule,
           default=lambda: LEGACY_STIFFNESS_RULE),
     Field("axis_count", "axis_count", text, one_of(AXIS_COUNTS),
