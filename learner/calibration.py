@@ -10,7 +10,7 @@ there is no threshold that separates them; the midpoint is still reported with
 The default axis count is θ⊥ (:mod:`learner.perpendicular`), which needs each batch's d: so
 :func:`calibrate` learns every batch (the default learner, :func:`learner.spec.learned_motion`) and chooses
 θ⊥'s threshold by :func:`choose_threshold`, the paper's midpoint when the sets separate and the
-threshold that counts the most batches right when they overlap; this is the rule that chose
+midpoint of the widest of the best gaps when they overlap; this is the rule that chose
 :data:`learner.perpendicular.DEFAULT_AXIS_THRESHOLD` on held-out measurement batches
 (``python -m app.bench.axis_count``), and ``comply calibrate`` prints both (``axis_ratio`` in
 its JSON).
@@ -105,10 +105,10 @@ def choose_threshold(one_axis: Sequence[float], two_axes: Sequence[float],
                      batch_size: int = 4) -> Calibration:
     """The threshold rule for any statistic that is larger for one axis than for two (θ, or the
     perpendicular ratio of :mod:`learner.perpendicular`): the paper's midpoint
-    (:func:`calibrate_threshold`) when the two sets separate; when they overlap, the middle of
-    the best interval between neighbouring values, the one that counts the most batches of both
-    sets right (the middle one of equally good intervals); never below 1. ``separable`` says
-    which. nan values are left out."""
+    (:func:`calibrate_threshold`) when the two sets separate; when they overlap, the midpoint of
+    the widest of the gaps between neighbouring values that count the most batches of both sets
+    right (the paper's reason for its midpoint, the largest distance to both sets, among the best
+    thresholds); never below 1. ``separable`` says which. nan values are left out."""
     cal = calibrate_threshold(one_axis, two_axes, batch_size)
     if cal.separable:
         return cal
@@ -117,12 +117,11 @@ def choose_threshold(one_axis: Sequence[float], two_axes: Sequence[float],
     values = sorted({v for v in one + two if np.isfinite(v)})
     if not values:
         return cal
-    candidates = [0.5 * (a + b) for a, b in zip(values, values[1:])] or [values[0]]
-    scores = [_right_count(one, two, c) for c in candidates]
-    tied = [c for c, s in zip(candidates, scores) if s == max(scores)]
-    threshold = max(1.0, float(tied[len(tied) // 2]))
+    gaps = list(zip(values, values[1:])) or [(values[0], values[0])]
+    scores = [_right_count(one, two, 0.5 * (a + b)) for a, b in gaps]
+    a, b = max((g for g, s in zip(gaps, scores) if s == max(scores)), key=lambda g: g[1] - g[0])
     return Calibration(cal.theta_one_axis, cal.theta_two_axes, cal.min_one_axis,
-                       cal.max_two_axes, threshold, False, batch_size)
+                       cal.max_two_axes, max(1.0, 0.5 * (a + b)), False, batch_size)
 
 
 def batch_ratios(demos: Sequence[Demonstration], batch_size: int = 4,

@@ -20,8 +20,8 @@ Thresholds are the named constants below; docs/method.md gives the measurements 
   apart along d (the allowance grows to d's standard error, below, when that is larger).
   "d" here and for the travel is the mean direction of the v_f (the robust d),
   whatever the estimator, so that a sideways d of Eq. 6 as printed (warned about below) does
-  not also turn sideways spread into shortfalls. A note, not a warning: the specs of the 57
-  bench batches it was true of all reached the goal from every inside start (issue 19), the
+  not also turn sideways spread into shortfalls. A note, not a warning: on the simulated bench
+  none of the taught batches it was true of (55 of 380) had a spec that failed (issue 19), the
   other demonstrations carrying d and v_des.
 - **No compliant motion seen**: the tool moved along its own force, |v_c| < ``MIN_COMPLIANCE_RATIO``
   · |v̄| (rms over the batch: exactly when the spec has zero compliant axes; or per
@@ -36,9 +36,9 @@ Thresholds are the named constants below; docs/method.md gives the measurements 
   (``paper``) strays 18-90° on most of them, which is its error against the truth too.
 - **v_f spread**: the v_f directions spread about their mean direction so widely that the
   standard error of that mean exceeds ``MAX_D_UNCERTAINTY_DEG`` (25°: with d stiff and the
-  compliant axes perpendicular to it, specs up to 27° off reached the goal from every inside
-  start; a 45° wall at μ 0.25 lets the push slide the tool while it is within 31° of the
-  axis, Eq. 13; the paper's K needed 15°). In the simulated
+  compliant axes perpendicular to it, specs up to 27° off reproduced on the simulated bench, and
+  none that failed was more than 21° off; a 45° wall at μ 0.25 lets the push slide the tool while
+  it is within 31° of the axis, Eq. 13). In the simulated
   sessions the measured force of a slide is 15-25° from the batch's mean, on the walls' friction
   cone 31° (friction tilts it with the slide, in opposite ways on opposite sides), which
   balanced batches cancel: their d is within a few degrees, and they should not warn. So the
@@ -53,11 +53,12 @@ Thresholds are the named constants below; docs/method.md gives the measurements 
   batches look one-sided (issue 19). A warning when the spec has one compliant axis (a funnel
   seen from one side looks like a valley: the count rests on that side), a note when it has two
   (K = k d dᵀ is compliant all around; d may lean, which the spread check weighs).
-- **One line of approach**: a one-axis spec whose demonstrations all touched within
-  ``ONE_LINE_M`` (12 mm) of one line across c2 (the stiff axis perpendicular to d): on the
-  bench, the one-axis specs that failed from inside starts were exactly these (4-7 mm, a tilted
-  funnel approached along one diameter), the valley's were all at least 19 mm wide (issue 19).
-  One demonstration is one line.
+- **One line of approach**: a one-axis spec whose demonstrations all ended within
+  ``ONE_LINE_M`` (10 mm) of each other along c2 (the stiff axis perpendicular to d): they came
+  along one line, or slid together to one point in contact. On the simulated bench the one-axis
+  specs that failed from inside starts were exactly these (tilted funnels seen along one
+  diameter or from one quadrant: ends within 0.3-6.7 mm), the valley's ends spread at least
+  15 mm along c2 (issue 19). One demonstration is one line.
 """
 
 from __future__ import annotations
@@ -78,7 +79,7 @@ MIN_COMPLIANCE_RATIO = DEFAULT_MIN_COMPLIANCE_RATIO  # |v_c| / |v̄| below: move
 MAX_D_FORCE_ANGLE_DEG = 15.0  # [deg] d from the mean force direction (at least)
 MAX_D_UNCERTAINTY_DEG = 25.0  # [deg] standard error of d (direction_uncertainty_deg)
 ONE_SIDED_MAX_ANGLE_DEG = 60.0  # [deg] every v_c within this of their mean direction
-ONE_LINE_M = 0.012  # [m] a one-axis batch's touch points this close to one line across c2
+ONE_LINE_M = 0.010  # [m] a one-axis batch's ends this close to each other along c2
 MIN_LEAN_LEVERAGE = 0.5  # Σ |ĉ_i - mean ĉ|² below this: too one-sided to fit the force's lean
 
 
@@ -250,21 +251,22 @@ def one_sided(v_c: np.ndarray, v_mean: np.ndarray, d: np.ndarray | None = None,
             "the other side(s)"]
 
 
-def one_line(starts: np.ndarray, n_axes: int, c2: np.ndarray) -> list[str]:
-    """A one-axis spec whose demonstrations all touched (``starts`` (N, 3) [m], the first
-    in-contact positions) within ONE_LINE_M of one line across ``c2``, the stiff axis
-    perpendicular to d: nothing showed whether a start off that line needs compliance along c2
-    too."""
+def one_line(ends: np.ndarray, n_axes: int, c2: np.ndarray) -> list[str]:
+    """A one-axis spec whose demonstrations all ended (``ends`` (N, 3) [m], the last in-contact
+    positions) within ONE_LINE_M of each other along ``c2``, the stiff axis perpendicular to d:
+    either they came along one line, or the tool moved along c2 in contact to one end point (a
+    funnel's or a hole's), and a start off that line may need compliance along c2 too."""
     if n_axes != 1:
         return []
-    extent = float(np.ptp(np.asarray(starts, dtype=float) @ np.asarray(c2, dtype=float)))
+    extent = float(np.ptp(np.asarray(ends, dtype=float) @ np.asarray(c2, dtype=float)))
     if extent >= ONE_LINE_M:
         return []
-    n = len(starts)
-    who = "one demonstration" if n == 1 else (f"the {n} demonstrations touched within "
-                                              f"{1e3 * extent:.0f} mm of one line, which")
-    return [f"one line of approach: {who} shows one compliant axis but not whether a start off "
-            "that line needs compliance across it too (a funnel or a hole seen along one line "
+    n = len(ends)
+    who = "one demonstration shows" if n == 1 else (
+        f"the {n} demonstrations ended within {1e3 * extent:.0f} mm of each other across it, "
+        "so they came along one line or slid together to one point; they show")
+    return [f"one line of approach: {who} one compliant axis, but not whether a start off that "
+            "line needs compliance across it too (a funnel or a hole approached along one line "
             "looks like a valley); add demonstrations from starts off that line"]
 
 
@@ -315,7 +317,7 @@ def batch_checks(d: np.ndarray, speed: float, speed_source: str, v_mean: np.ndar
             out += sided
         else:
             notes += sided
-        out += one_line(starts, n_axes, c2)
+        out += one_line(ends, n_axes, c2)
     return Checks(out, notes)
 
 

@@ -44,7 +44,7 @@ DEFAULT_AXIS_COUNT = "perpendicular"
 #: What a spec file without ``axis_count`` was decided by (every Comply before issue 19).
 LEGACY_AXIS_COUNT = "theta"
 #: θ⊥ above this: one compliant axis (chosen on training batches, docs/method.md).
-DEFAULT_AXIS_THRESHOLD = 32.9
+DEFAULT_AXIS_THRESHOLD = 21.8
 
 _DEGENERATE = 1e-12  # μ2 below this share of μ1 counts as zero
 

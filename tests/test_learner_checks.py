@@ -190,12 +190,12 @@ def test_a_one_sided_batch_warns():
 
 def test_one_line_check_known_answers():
     c2 = np.array([1.0, 0, 0])
-    on_line = np.array([[0.003, 0.05, 0.02], [-0.004, -0.04, 0.03], [0.0, 0.01, 0.02]])
-    (w,) = one_line(on_line, 1, c2)
-    assert w.startswith("one line of approach: the 3 demonstrations touched within 7 mm")
-    assert one_line(on_line, 2, c2) == [] and one_line(on_line, 0, c2) == []
-    assert one_line(on_line + [[0.02, 0, 0], [0, 0, 0], [0, 0, 0]], 1, c2) == []  # 24 mm wide
-    assert one_line(on_line[:1], 1, c2)[0].startswith("one line of approach: one demonstration")
+    ends = np.array([[0.003, 0.05, 0.0], [-0.004, -0.04, 0.0], [0.0, 0.01, 0.0]])
+    (w,) = one_line(ends, 1, c2)
+    assert w.startswith("one line of approach: the 3 demonstrations ended within 7 mm")
+    assert one_line(ends, 2, c2) == [] and one_line(ends, 0, c2) == []
+    assert one_line(ends + [[0.01, 0, 0], [0, 0, 0], [0, 0, 0]], 1, c2) == []  # 14 mm apart
+    assert one_line(ends[:1], 1, c2)[0].startswith("one line of approach: one demonstration")
 
 
 def test_a_funnel_approached_along_one_diameter_warns():

@@ -77,6 +77,17 @@ def test_a_batch_seen_from_one_side_keeps_its_compliance():
     assert axis_error_deg(spec.compliant_axes[0], [0, 1, 0]) < 10
 
 
+def test_a_demonstration_with_little_compliant_motion_cannot_add_a_second_axis():
+    """The uncentred moment weighs each demonstration by its compliant motion squared: one push
+    aimed nearly at the goal among three slides across the valley leaves one axis (unit vectors
+    of P v_c, weighing all alike, called two in 12 of 20 such batches: docs/method.md)."""
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        demos = [valley_demo(rng, side=1 if i % 2 else -1, noise_deg=5) for i in range(3)]
+        spec = learn(demos + [valley_demo(rng, side=1, aim=0.95, noise_deg=5)])
+        assert spec.n_compliant_axes == 1 and spec.axis_ratio > DEFAULT_AXIS_THRESHOLD
+
+
 def test_paper_rule_is_eq_9_to_11_as_printed(valley_indirect):
     spec = learn(valley_indirect, stiffness="paper")
     R = right_handed(spec.eigenvectors_compliant)
@@ -227,10 +238,13 @@ def test_comply_calibrate_chooses_theta_perp_by_the_same_rule(rng, tmp_path):
     assert res["separable"] == again.separable
 
 
-def test_choose_threshold_takes_the_best_interval_when_the_sets_overlap():
+def test_choose_threshold_takes_the_widest_best_gap_when_the_sets_overlap():
     from learner.calibration import choose_threshold
     sep = choose_threshold([40.0, 60.0], [3.0, 10.0])
     assert sep.separable and sep.threshold == 25.0  # the paper's midpoint
     # one-axis 2, 50, 60; two-axes 3, 5: every threshold in (5, 50) gets 4 of 5 right
     cal = choose_threshold([2.0, 50.0, 60.0], [3.0, 5.0])
     assert not cal.separable and cal.threshold == pytest.approx(27.5)
+    # two equally good gaps, 2-9 and 20-40: the wider one, as far from both sets as it gets
+    cal = choose_threshold([1.5, 9.0, 40.0], [2.0, 20.0])
+    assert not cal.separable and cal.threshold == pytest.approx(30.0)

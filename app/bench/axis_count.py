@@ -9,9 +9,10 @@ replays, and whether the warnings fall where reproductions fail.
 
 **Demonstrations** (:func:`demo_sets`): the human-like teacher (RMS aim error 6°), the teacher
 picking every start, on the four setups of the bench, simulated once and kept under ``--cache``
-(:mod:`app.bench.demo_cache`). Three seed groups: ``train`` (seed 19019, 1, setup) chooses the
-statistic and its threshold, ``test`` (19019, 2, setup) is never seen by either, ``bench`` is the
-bench's own full-run set (2016, 1, setup: the figures issue 19 quotes). The learner sees the robot
+(:mod:`app.bench.demo_cache`). Four seed groups: ``train`` (seed 19019, 1, setup) chooses the
+statistic and, with ``bench``, its threshold; ``test`` (19019, 2, setup) is never seen by either;
+``bench`` is the bench's own full-run set (2016, 1, setup: the figures issue 19 quotes);
+``check`` (19019, 3, setup) is held out from the design of the warnings. The learner sees the robot
 views only (force segmentation, :func:`app.bench.demos.learn_batch`); the setup's known axis count
 (valley direct 1, the rest 2), the goal and the contact flag only score.
 
@@ -22,10 +23,10 @@ is the taught order).
 **Statistics** (:data:`CANDIDATES`, each larger for one axis than for two): Eq. 7's θ as printed,
 and ratios λ1 / λ2 of second moments computed in the plane perpendicular to the learned d
 (P = I - d dᵀ): of P v_c uncentred, of the unit vectors of P v_c, of P v_c centred, and of
-P v̄ (v̄ = v_f + v_c, the whole motion across d). Each threshold is chosen on the train valley
-batches (direct against indirect, taught order) by :func:`learner.calibration.choose_threshold`,
-the rule ``comply calibrate`` uses, and judged on the test batches of all four setups in both
-batchings (held-out accuracy, Wilson 95 %).
+P v̄ (v̄ = v_f + v_c, the whole motion across d). Each threshold is chosen on the train and bench
+valley batches (direct against indirect, taught order: 55 each) by
+:func:`learner.calibration.choose_threshold`, the rule ``comply calibrate`` uses, and judged on
+the test batches of all four setups in both batchings (held-out accuracy, Wilson 95 %).
 """
 
 from __future__ import annotations
@@ -47,8 +48,8 @@ from .demo_cache import DEFAULT_CACHE, cached_sets
 from .demos import DemoSet, learn_batch
 from .stats import wilson_ci
 
-SEEDS = {"train": (19019, 1), "test": (19019, 2), "bench": (2016, 1)}
-COUNTS = {"train": 160, "test": 160, "bench": 60}
+SEEDS = {"train": (19019, 1), "test": (19019, 2), "bench": (2016, 1), "check": (19019, 3)}
+COUNTS = {"train": 160, "test": 160, "bench": 60, "check": 160}
 NOISE_DEG = 6.0  # the bench's RMS aim error of the human-like teacher
 EXPECTED = {"valley-direct": 1, "valley-indirect": 2, "funnel": 2, "funnel-tilted": 2}
 BATCHINGS = ("taught", "sides")
@@ -133,16 +134,21 @@ def rate(k: int, n: int) -> dict:
     return {"right": k, "n": n, "accuracy": k / n if n else None, "ci95": wilson_ci(k, n)}
 
 
-def statistics(train: dict[str, DemoSet], test: dict[str, DemoSet] | None) -> dict:
-    """Per candidate: the threshold from the train valley batches (taught order), the train
-    accuracy (all setups, both batchings: how the statistic was chosen) and the held-out test
-    accuracy per setup and batching, and pooled per batching."""
+def statistics(train: dict[str, DemoSet], test: dict[str, DemoSet] | None,
+               extra: dict[str, DemoSet] | None = None) -> dict:
+    """Per candidate: the threshold from the train valley batches (taught order; with the
+    ``extra`` sets' valley batches too, the bench's), the train accuracy (all setups, both
+    batchings: how the statistic was chosen) and the held-out test accuracy per setup and
+    batching, and pooled per batching."""
     rec = {g: {b: {name: batch_records(s, b) for name, s in sets.items()} for b in BATCHINGS}
            for g, sets in (("train", train), ("test", test)) if sets}
+    calib = {name: rec["train"]["taught"][name] + (batch_records(extra[name], "taught")
+                                                   if extra else [])
+             for name in (ONE_AXIS, TWO_AXES)}
     out: dict = {}
     for cand, fn in CANDIDATES.items():
-        one = [fn(r) for r in rec["train"]["taught"][ONE_AXIS]]
-        two = [fn(r) for r in rec["train"]["taught"][TWO_AXES]]
+        one = [fn(r) for r in calib[ONE_AXIS]]
+        two = [fn(r) for r in calib[TWO_AXES]]
         cal = choose_threshold(one, two)
         entry: dict = {"threshold": cal.threshold, "separable": cal.separable,
                        "train_min_one_axis": cal.min_one_axis,
@@ -373,7 +379,8 @@ def main(argv: list[str] | None = None) -> None:
         if args.only in (None, "statistics"):
             results["statistics"] = statistics(demo_sets("train", args.workers, args.cache),
                                                None if args.train_only else
-                                               demo_sets("test", args.workers, args.cache))
+                                               demo_sets("test", args.workers, args.cache),
+                                               demo_sets("bench", args.workers, args.cache))
             print(statistics_markdown(results["statistics"]))
         if args.only in (None, "stiffness"):
             results["stiffness"] = {g: stiffness_check(demo_sets(g, args.workers, args.cache),

@@ -147,9 +147,17 @@ def theta_markdown(spec) -> str:
     d = np.asarray(spec.direction, dtype=float)
     tilt = direction_error_deg(d, [0.0, 0.0, -1.0])
     k = np.linalg.eigvalsh(np.asarray(spec.stiffness, dtype=float))
-    return "\n".join([
-        f"**θ = {th_txt}** {side} threshold {threshold:.1f} → {decision}",
-        "",
+    ratio = float(spec.axis_ratio)
+    r_txt = "n/a" if np.isnan(ratio) else "∞" if np.isinf(ratio) else f"{ratio:.2f}"
+    r_side = ">" if ratio > float(spec.axis_threshold) else "≤"
+    if spec.axis_count == "perpendicular":  # θ⊥ decides (issue 19), θ is reported beside it
+        head = [f"**θ⊥ = {r_txt}** {r_side} threshold {float(spec.axis_threshold):.1f} → "
+                f"{decision}", "", f"θ = {th_txt} (Eq. 7, threshold {threshold:.1f}: reported)  "]
+    else:
+        head = [f"**θ = {th_txt}** {side} threshold {threshold:.1f} → {decision}", "",
+                f"θ⊥ = {r_txt} (threshold {float(spec.axis_threshold):.1f}: reported)  "]
+    return "\n".join(head + [
+        f"stiffness: {spec.stiffness_rule}  ",
         f"λ_c = {', '.join(f'{v:.2e}' for v in lam_c)}  ",
         f"λ_f = {', '.join(f'{v:.2e}' for v in lam_f)}  ",
         f"d = ({d[0]:+.3f}, {d[1]:+.3f}, {d[2]:+.3f}), {tilt:.1f}° from straight down  ",
