@@ -35,7 +35,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .combine import count_compliant_axes
+from .combine import count_compliant_axes, theta
 from .errors import ComplyError
 from .stiffness import perpendicular_frame
 
@@ -45,8 +45,6 @@ DEFAULT_AXIS_COUNT = "perpendicular"
 LEGACY_AXIS_COUNT = "theta"
 #: θ⊥ above this: one compliant axis (chosen on training batches, docs/method.md).
 DEFAULT_AXIS_THRESHOLD = 21.8
-
-_DEGENERATE = 1e-12  # μ2 below this share of μ1 counts as zero
 
 
 class Perpendicular(NamedTuple):
@@ -66,13 +64,9 @@ def projector(d: np.ndarray) -> np.ndarray:
 
 def ratio(eigenvalues: np.ndarray) -> float:
     """θ⊥ = μ1 / μ2 of the two in-plane eigenvalues (largest first): inf when μ2 is zero, nan
-    when μ1 is (no compliant motion at all)."""
-    mu1, mu2 = float(eigenvalues[0]), float(eigenvalues[1])
-    if mu1 <= 0:
-        return float("nan")
-    if mu2 <= _DEGENERATE * mu1:
-        return float("inf")
-    return mu1 / mu2
+    when μ1 is (no compliant motion at all); the same ratio as Eq. 7's θ
+    (:func:`learner.combine.theta`), of other eigenvalues."""
+    return theta(eigenvalues)
 
 
 def perpendicular(v_c: np.ndarray, d: np.ndarray) -> Perpendicular:

@@ -48,13 +48,13 @@ from .geometric import combine as combine_geometric
 from .motion import GOOD, DemoReport, MotionConfig, judge_motion
 from .segmentation import SegmentationConfig
 from .single import DemoFeatures, demo_features
-from .perpendicular import (AXIS_COUNTS, DEFAULT_AXIS_COUNT, DEFAULT_AXIS_THRESHOLD,
-                            LEGACY_AXIS_COUNT, Perpendicular, count_axes, perpendicular)
+from .perpendicular import (DEFAULT_AXIS_COUNT, DEFAULT_AXIS_THRESHOLD, LEGACY_AXIS_COUNT,
+                            Perpendicular, check_axis_count, count_axes, perpendicular)
 from .spec6 import (DEFAULT_K_ROT, DEFAULT_ROTATIONAL_THETA_THRESHOLD, DEFAULT_TORQUE_THRESHOLD,
                     MAX_K_ROT_N_M_PER_RAD, RotationalSpec, check_rotation_channels,
                     learn_rotational)
-from .stiffness import (DEFAULT_K, DEFAULT_STIFFNESS_RULE, LEGACY_STIFFNESS_RULE,
-                        STIFFNESS_RULES, right_handed, stiffness_matrix)
+from .stiffness import (DEFAULT_K, DEFAULT_STIFFNESS_RULE, LEGACY_STIFFNESS_RULE, check_rule,
+                        right_handed, stiffness_matrix)
 
 DEFAULT_THETA_THRESHOLD = 8.4  # the paper's Fig. 5
 #: ``learn(dof=...)``: 3, the paper's translation (the default), or 6, with rotation.
@@ -80,7 +80,8 @@ class LearnedMotion:
     reported; axis_ratio: θ⊥ of :mod:`learner.perpendicular` (eigenvalues_perpendicular its
     μ1, μ2), against axis_threshold; axis_count: which of the two decided n_compliant_axes;
     warnings: plain sentences, empty when nothing is doubtful, and notes: sentences true of the
-    data that do not make the spec doubtful (:mod:`learner.checks`). A file without ``stiffness_rule`` / ``axis_count`` reads as ``paper`` / ``theta``, what made it.
+    data that do not make the spec doubtful (:mod:`learner.checks`). A file without
+    ``stiffness_rule`` / ``axis_count`` reads as ``paper`` / ``theta``, what made it.
     """
 
     direction: np.ndarray
@@ -186,12 +187,9 @@ class LearnSettings:
         return replace(settings, **{k: v for k, v in changes.items() if v is not None})
 
     def _check_rules(self) -> None:
-        if self.stiffness not in STIFFNESS_RULES:
-            raise ComplyError(f"stiffness: expected one of {', '.join(STIFFNESS_RULES)}, got "
-                              f"{self.stiffness!r}")
-        if self.axis_count is not None and self.axis_count not in AXIS_COUNTS:
-            raise ComplyError(f"axis count: expected one of {', '.join(AXIS_COUNTS)}, got "
-                              f"{self.axis_count!r}")
+        check_rule(self.stiffness)
+        if self.axis_count is not None:
+            check_axis_count(self.axis_count)
         if not (math.isfinite(self.axis_threshold) and self.axis_threshold >= 1):
             raise ComplyError(f"axis threshold: expected a number >= 1, got "
                               f"{self.axis_threshold}")

@@ -49,8 +49,13 @@ def test_each_phase_is_learned_by_the_single_phase_learner(chain, batch):
     assert direction_error_deg(chain.phases[0].spec.direction, DOWN) < 5
     assert direction_error_deg(chain.phases[1].spec.direction, ALONG) < 5
     for p in chain.phases:  # a phase spec is a whole single-phase spec: axes, K, warnings
-        assert p.spec.n_compliant_axes >= 1 and p.spec.warnings == ()
+        assert p.spec.n_compliant_axes >= 1
         assert p.spec.n_demonstrations == len(batch)
+    # the synthetic batch slides down in one plane (every demonstration at the same x) and along
+    # on one height into one apex, so each one-axis phase says that nothing showed a start off
+    # that line (issue 19's one line of approach, c2 = x, then z); nothing else warns
+    for p in chain.phases:
+        assert {w.split(":")[0] for w in p.spec.warnings} <= {"one line of approach"}
     assert [p.transition.rule for p in chain.phases] == ["forward-or-settled", "settled"]
     assert chain.phases[0].transition.agreement["fired"] == len(batch)
 

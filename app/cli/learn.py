@@ -17,7 +17,7 @@ from learner.formats.plausibility import (MAX_DEMO_SPEED_M_S, MAX_POSITION_M,
                                           MAX_SAMPLE_INTERVAL_S, MIN_DEMO_SPEED_M_S)
 from learner.formats.chain_json import LearnedChain, save_chain
 from learner.formats.spec_json import LearnedSpec, save_spec
-from learner.perpendicular import AXIS_COUNTS, DEFAULT_AXIS_COUNT, DEFAULT_AXIS_THRESHOLD
+from learner.perpendicular import AXIS_COUNTS, DEFAULT_AXIS_THRESHOLD
 from learner.spec import DEFAULT_THETA_THRESHOLD
 from learner.spec6 import DEFAULT_K_ROT, DEFAULT_ROTATIONAL_THETA_THRESHOLD
 from learner.stiffness import DEFAULT_K, DEFAULT_STIFFNESS_RULE, STIFFNESS_RULES
@@ -74,9 +74,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "axes are Σ_c's eigenvectors; the 2016 estimators only)")
     p.add_argument("--axis-count", choices=AXIS_COUNTS, default=None,
                    help="what decides the number of compliant axes: 'perpendicular' (θ⊥, the "
-                        f"ratio of the compliant motion's moments perpendicular to d, above "
-                        f"--axis-threshold means one; the default) or 'theta' (Eq. 7 as printed, "
-                        "θ above --theta-threshold means one); both are reported")
+                        "ratio of the compliant motion's moments perpendicular to d, above "
+                        "--axis-threshold means one; the default of the 2016 estimators) or "
+                        "'theta' (Eq. 7 as printed, θ above --theta-threshold means one; the "
+                        "geometric estimator's own θ, its only rule); both are reported")
     p.add_argument("--axis-threshold", type=float, default=DEFAULT_AXIS_THRESHOLD, metavar="T",
                    help=f"θ⊥ above T means one compliant axis (default {DEFAULT_AXIS_THRESHOLD:g}, "
                         "chosen on held-out batches: docs/method.md)")
@@ -202,7 +203,7 @@ def run(args: argparse.Namespace) -> int:
     dof = parse_dof(args.dof)
     demos = load_demonstrations(args.paths)
     axis_count = args.axis_count or ("theta" if args.theta_threshold is not None
-                                     else DEFAULT_AXIS_COUNT)
+                                     else None)  # None: the estimator's own default
     theta_threshold = (DEFAULT_THETA_THRESHOLD if args.theta_threshold is None
                        else args.theta_threshold)
     kwargs = dict(estimator=args.estimator, theta_threshold=theta_threshold, k=args.k,
@@ -218,7 +219,9 @@ def run(args: argparse.Namespace) -> int:
     chain = isinstance(spec, LearnedChain)
     for warning in spec.all_warnings() if chain else spec.warnings:
         print(f"comply: warning: {warning}", file=sys.stderr)
-    for note in spec.notes:
+    notes = ([f"phase {j + 1}: {n}" for j, p in enumerate(spec.phases) for n in p.spec.notes]
+             if chain else spec.notes)
+    for note in notes:
         print(f"comply: note: {note}", file=sys.stderr)
     if args.out:
         (save_chain if chain else save_spec)(spec, args.out)
