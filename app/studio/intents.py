@@ -137,6 +137,9 @@ class LearnSettings:
     v_des_m_per_s: float | None = None  # the speed v_des (Eq. 12) given; None: learned
     dof: int = 3  # 3: the paper's translation; 6: rotation too (``comply learn --dof 6``)
     phases: str = "1"  # "1": one compliant motion; "auto": a multi-phase task (issue 21)
+    #: how K is built (``comply learn --stiffness``): "perpendicular" (d stiff, the default) or
+    #: "paper" (Eq. 9-11 as printed; issue 19)
+    stiffness: str = "perpendicular"
 
 
 @dataclass(frozen=True)

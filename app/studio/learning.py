@@ -59,7 +59,8 @@ def learned(kept: list, settings: LearnSettings) -> tuple:
     from learner.calibration import thetas
 
     kwargs = dict(estimator=settings.estimator, theta_threshold=settings.theta_threshold,
-                  v_des=settings.v_des_m_per_s, skip_unusable=True, dof=settings.dof)
+                  v_des=settings.v_des_m_per_s, skip_unusable=True, dof=settings.dof,
+                  stiffness=settings.stiffness)
     if settings.phases != "1":
         spec = learn_phases(kept, settings.phases, **kwargs)
         if getattr(spec, "phases", None) is not None:

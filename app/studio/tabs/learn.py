@@ -1,8 +1,13 @@
-"""The Learn tab: estimator, θ threshold slider (re-decides at once), the speed v_des (empty or 0:
-learned), Learn, the θ panel with the spec's warnings beside it, the θ histogram, and the learned
-spec drawn in the world.
+"""The Learn tab: estimator, θ threshold slider (learns again at once), the speed v_des (empty or
+0: learned), the stiffness rule, Learn, the θ panel with the spec's warnings beside it, the θ
+histogram, and the learned spec drawn in the world.
 
 Eq. 7 of the paper: θ = λ_c,1 / λ_c,2; θ above the threshold -> one compliant axis, else two.
+Since issue 19 the default learner counts the axes by θ⊥ (the compliant motion's moments
+perpendicular to d, :mod:`learner.perpendicular`) and reports θ beside it, with its threshold
+from the slider; the θ panel says which decided. **Stiffness K** ``perpendicular`` (the
+default: d stiff, the compliant axes perpendicular to it) or ``paper`` (Eq. 9-11 as printed,
+``comply learn --stiffness paper``).
 The histogram shows θ over batches of 4 demonstrations, like the paper's Fig. 5. Learning is
 :func:`learner.learn` with ``skip_unusable=True`` on the kept demonstrations, the rule of
 ``comply learn --skip-unusable``: a demonstration without contact or sliding is left out and
@@ -43,6 +48,7 @@ import viser
 from learner.combine import DEFAULT_ESTIMATOR, ESTIMATORS
 from learner.errors import ComplyError
 from learner.evaluation import direction_error_deg
+from learner.stiffness import DEFAULT_STIFFNESS_RULE, STIFFNESS_RULES
 
 from .. import learning, phase_marks
 from ..intents import Intent, Kind, LearnFailed, Learned, LearnSettings
@@ -73,6 +79,7 @@ class LearnPanel:
     v_des_mm_per_s: viser.GuiNumberHandle
     dof: viser.GuiDropdownHandle
     phases: viser.GuiDropdownHandle | None = None
+    stiffness: viser.GuiDropdownHandle | None = None
 
 
 def build(gui: viser.GuiApi, state: StudioState) -> LearnPanel:
@@ -85,7 +92,8 @@ def build(gui: viser.GuiApi, state: StudioState) -> LearnPanel:
                                       "uncentred: top eigenvector of 1/N Σ v_f v_fᵀ.")
     threshold = gui.add_slider("θ threshold", min=1.0, max=30.0, step=0.1,
                                initial_value=DEFAULT_SETTINGS.theta_threshold,
-                               hint="Eq. 7: θ above it means one compliant axis, else two.")
+                               hint="Eq. 7: θ above it means one compliant axis, else two "
+                                    "(reported beside θ⊥, which decides by default: issue 19).")
     v_des = gui.add_number("Speed v_des [mm/s]", initial_value=0.0, min=0.0, max=1000.0,
                            step=1.0, hint="Eq. 12's speed for the replay. 0: learned from the "
                                           "demonstrations (like comply learn without --v-des).")
@@ -98,6 +106,12 @@ def build(gui: viser.GuiApi, state: StudioState) -> LearnPanel:
                                    "(slide down, then along), cut from the force and the motion, "
                                    "like comply learn --phases auto; the default on a "
                                    "multi-phase scene (trough-notch).")
+    stiffness = gui.add_dropdown("Stiffness K", options=STIFFNESS_RULES,
+                                 initial_value=DEFAULT_STIFFNESS_RULE,
+                                 hint="perpendicular: d stiff, the compliant axes perpendicular to "
+                                      "d (the default, issue 19). paper: Eq. 9-11 as printed, the "
+                                      "axes from Σ_c's eigenvectors (like comply learn "
+                                      "--stiffness paper; docs/method.md).")
     learn = gui.add_button(LEARN_LABEL, color="green", icon=viser.Icon.BRAIN)
     theta = gui.add_markdown(NO_SPEC_TEXT)
     warnings = gui.add_markdown("")
@@ -106,7 +120,7 @@ def build(gui: viser.GuiApi, state: StudioState) -> LearnPanel:
     show_demo_arrows = gui.add_checkbox("Per-demo v_f, v_c arrows", initial_value=True)
     show_ellipsoids = gui.add_checkbox("Σ_f, Σ_c ellipsoids", initial_value=True)
     return LearnPanel(estimator, threshold, learn, theta, warnings, histogram, show_demo_arrows,
-                      show_ellipsoids, v_des, dof, phases)
+                      show_ellipsoids, v_des, dof, phases, stiffness)
 
 
 def read_settings(panel: LearnPanel) -> LearnSettings:
@@ -118,16 +132,19 @@ def read_settings(panel: LearnPanel) -> LearnSettings:
     v_des = v / 1000.0 if np.isfinite(v) and v > 0 else None
     dof = 6 if str(panel.dof.value) == "6" else 3
     phases = "auto" if panel.phases is not None and str(panel.phases.value) == "auto" else "1"
+    stiffness = ("paper" if panel.stiffness is not None and str(panel.stiffness.value) == "paper"
+                 else DEFAULT_STIFFNESS_RULE)
     return LearnSettings(str(panel.estimator.value), float(panel.threshold.value),
                          bool(panel.show_demo_arrows.value), bool(panel.show_ellipsoids.value),
-                         v_des, dof, phases)
+                         v_des, dof, phases, stiffness)
 
 
 def wire(panel: LearnPanel, wiring: Wiring) -> None:
     submit = wiring.submit
     panel.learn.on_click(lambda e: submit(Intent(Kind.LEARN, read_settings(panel), e.client)))
     for widget in (panel.threshold, panel.estimator, panel.show_demo_arrows,
-                   panel.show_ellipsoids, panel.v_des_mm_per_s, panel.dof, panel.phases):
+                   panel.show_ellipsoids, panel.v_des_mm_per_s, panel.dof, panel.phases,
+                   panel.stiffness):
         widget.on_update(lambda e: submit(Intent(Kind.RELEARN, read_settings(panel))))
 
 
