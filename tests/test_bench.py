@@ -81,6 +81,30 @@ def test_results_json_has_issue_11s_keys(results):
             assert len(row[est]["ci95"]) == 2
 
 
+def test_results_json_has_issue_19s_keys(results):
+    """The keys issue 19 spells out, beside today's: the headline spec's rate, one rate per spec
+    of the first batches, the k d dᵀ baseline, the crested valley, and the default axis count
+    on fresh batches with its Wilson lower bound."""
+    for scene, r in results["reproduction"].items():
+        assert 0.0 <= r["impedance"]["success_rate"] <= 1.0
+        assert r["spec"]["stiffness_rule"] == "perpendicular"
+        assert r["spec"]["axis_count"] == "perpendicular"
+    for scene, b in results["baselines"].items():
+        assert 0.0 <= b["ddT"]["success_rate"] <= 1.0
+    for scene, r in results["reproduction_by_batch"].items():
+        rates = r["success_rates"]
+        assert len(rates) == len(r["specs"]) >= 1 and all(0.0 <= x <= 1.0 for x in rates)
+    a = results["axis_scene"]
+    assert a["scene"] == "crested-valley"
+    for ctrl in ("learned", "ddT"):
+        assert 0.0 <= a[ctrl]["success_rate"] <= 1.0
+    t = results["theta"]
+    assert 0.0 <= t["heldout_wilson_low"] <= t["heldout_accuracy"] <= 1.0
+    assert t["heldout_statistic"] == "theta_perp" and t["heldout_batches"] >= 4
+    assert set(t["heldout_by_batching"]) == {"taught", "sides"}
+    assert 0.0 <= t["kfold_heldout_accuracy"] <= 1.0
+
+
 def test_every_demonstration_was_taught_by_the_human_teacher_and_none_removed_by_its_flag(results):
     dm = results["demonstrations"]
     assert results["teacher"] == "human"
@@ -136,7 +160,7 @@ def test_report_and_figures_are_written(bench_run, results):
                   "Repeatability over seeds", "Teacher noise", "Contact", "What batching does",
                   "Force segmentation against the contact flag", "Sanity checks",
                   "Demonstrations and what the learner left out",
-                  "Friction (Eq. 13)", "Speed"):
+                  "Friction (Eq. 13)", "Axis count matters: the crested valley", "Speed"):
         assert f"## {title}" in report
     assert "paper" in report
     for name in results["figures"].values():

@@ -37,16 +37,16 @@ from pathlib import Path
 
 import numpy as np
 
+from app.fanout import Engine, ReplayTask, make_engine, run_replay_task
 from learner.calibration import choose_threshold
+from learner.intervals import wilson_interval
 from learner.combine import theta as eq7_theta
 from learner.perpendicular import perpendicular
 from learner.stiffness import plane_basis
 
-from . import parallel
 from .config import SETUPS
 from .demo_cache import DEFAULT_CACHE, cached_sets
-from .demos import DemoSet, learn_batch
-from .stats import wilson_ci
+from .demos import DemoSet, generate, learn_batch
 
 SEEDS = {"train": (19019, 1), "test": (19019, 2), "bench": (2016, 1), "check": (19019, 3)}
 COUNTS = {"train": 160, "test": 160, "bench": 60, "check": 160}
@@ -57,12 +57,12 @@ BATCH = 4
 ONE_AXIS, TWO_AXES = "valley-direct", "valley-indirect"
 
 
-def demo_sets(group: str, workers: int, cache: Path = DEFAULT_CACHE,
+def demo_sets(group: str, engine: Engine, cache: Path = DEFAULT_CACHE,
               n: int | None = None) -> dict[str, DemoSet]:
     """``{setup: DemoSet}`` of one seed group (module docstring), simulated once, then cached."""
     base = SEEDS[group]
     n = COUNTS[group] if n is None else n
-    sets = cached_sets([(s, n, NOISE_DEG, (*base, k)) for k, s in enumerate(SETUPS)], workers,
+    sets = cached_sets([(s, n, NOISE_DEG, (*base, k)) for k, s in enumerate(SETUPS)], engine,
                        cache, desc=f"{group} demonstrations")
     return {s.setup.name: s for s in sets}
 
@@ -131,7 +131,38 @@ def decide(value: float, threshold: float, rec: dict) -> int:
 
 
 def rate(k: int, n: int) -> dict:
-    return {"right": k, "n": n, "accuracy": k / n if n else None, "ci95": wilson_ci(k, n)}
+    return {"right": k, "n": n, "accuracy": k / n if n else None, "ci95": wilson_interval(k, n)}
+
+
+def heldout(engine: Engine, n_demos: int, noise_deg: float = NOISE_DEG, teacher: str = "human",
+            cache: Path | None = DEFAULT_CACHE) -> dict:
+    """The default learner's axis count (θ⊥ at its shipped threshold) on batches no choice saw:
+    the ``test`` seed group, ``n_demos`` per setup, in the order taught and with the paper's
+    batching (two per valley side). The bench's ``theta.heldout_*`` keys: ``{heldout_accuracy,
+    heldout_ci95, heldout_wilson_low, heldout_batches}`` (taught order, all setups pooled), and
+    ``heldout_by_batching: {batching: {right, n, accuracy, ci95, per_setup: {setup: {right,
+    n}}}}``, with the statistic, threshold and seeds. ``cache`` None: simulated afresh."""
+    from learner.perpendicular import DEFAULT_AXIS_THRESHOLD
+    requests = [(s, n_demos, noise_deg, (*SEEDS["test"], k)) for k, s in enumerate(SETUPS)]
+    sets = (cached_sets(requests, engine, cache, teacher, "held-out demonstrations")
+            if cache is not None else generate(requests, engine, "held-out demonstrations",
+                                               teacher))
+    by: dict = {}
+    for batching in BATCHINGS:
+        per = {}
+        for demo_set in sets:
+            name = demo_set.setup.name
+            specs = [learn_batch(b, "robust", 8.4)[0] for b in sides_batches(demo_set, batching)]
+            right = [sp.n_compliant_axes == EXPECTED[name] for sp in specs if sp is not None]
+            per[name] = {"right": int(sum(right)), "n": len(right)}
+        k, n = sum(v["right"] for v in per.values()), sum(v["n"] for v in per.values())
+        by[batching] = {**rate(k, n), "per_setup": per}
+    taught = by["taught"]
+    return {"heldout_accuracy": taught["accuracy"], "heldout_ci95": taught["ci95"],
+            "heldout_wilson_low": None if taught["ci95"] is None else taught["ci95"][0],
+            "heldout_batches": taught["n"], "heldout_by_batching": by,
+            "heldout_statistic": "theta_perp", "heldout_threshold": DEFAULT_AXIS_THRESHOLD,
+            "heldout_seeds": list(SEEDS["test"])}
 
 
 def statistics(train: dict[str, DemoSet], test: dict[str, DemoSet] | None,
@@ -250,12 +281,11 @@ def _spec_key(scene: str, spec) -> str:
     return hashlib.sha1(text.encode()).hexdigest()[:16]
 
 
-def replay_all(items: list[tuple[str, object]], workers: int, cache: Path | None = None,
+def replay_all(items: list[tuple[str, object]], engine: Engine, cache: Path | None = None,
                starts: int = GRID, desc: str = "replays") -> list[list[bool]]:
     """Per (scene, spec) item, the outcome (success) from each inside start. Specs that make the
     same controller (same K, d, v_des) are replayed once, and outcomes already in
     ``cache``/replays-<grid>.json are read from there (a replay is deterministic)."""
-    from .backend import ReplayTask, run_replay_task
     store = None if cache is None else Path(cache) / f"replays-{starts}.json"
     known: dict = json.loads(store.read_text()) if store is not None and store.exists() else {}
     tasks, queued = [], set()
@@ -266,7 +296,7 @@ def replay_all(items: list[tuple[str, object]], workers: int, cache: Path | None
         queued.add(key)
         for j, p in enumerate(inside_grid(scene, starts)):
             tasks.append(ReplayTask(scene, spec, tuple(p), None, tag=(key, j)))
-    results = parallel.run_all(run_replay_task, tasks, workers, desc)
+    results = engine.map(run_replay_task, tasks, desc)
     fresh: dict = {}
     for r in sorted(results, key=lambda r: r["tag"]):
         fresh.setdefault(r["tag"][0], []).append(bool(r["success"]))
@@ -277,7 +307,7 @@ def replay_all(items: list[tuple[str, object]], workers: int, cache: Path | None
     return [known[_spec_key(scene, spec)] for scene, spec in items]
 
 
-def stiffness_check(sets: dict[str, DemoSet], workers: int, cache: Path | None = None,
+def stiffness_check(sets: dict[str, DemoSet], engine: Engine, cache: Path | None = None,
                     n_specs: int = 5) -> dict:
     """The first ``n_specs`` taught batches of every setup, each learned by every variant and
     replayed from the inside grid: ``{variant: {setup: [successes per spec], "all": [k, n]},
@@ -291,7 +321,7 @@ def stiffness_check(sets: dict[str, DemoSet], workers: int, cache: Path | None =
                 spec = learn_variant(batch, variant)
                 items.append((SCENE_OF[name], spec))
                 where.append((variant, name, i, spec))
-    outcomes = replay_all(items, workers, cache, desc="replays, stiffness rules")
+    outcomes = replay_all(items, engine, cache, desc="replays, stiffness rules")
     out: dict = {v: {"all": [0, 0]} for v in VARIANTS}
     out["angles"] = {v: [] for v in VARIANTS}
     for (variant, name, _i, spec), ok in zip(where, outcomes):
@@ -306,7 +336,7 @@ def stiffness_check(sets: dict[str, DemoSet], workers: int, cache: Path | None =
 FAILING = 0.9  # a spec that reaches the goal from fewer inside starts than this share fails
 
 
-def warnings_check(groups: dict[str, dict[str, DemoSet]], workers: int,
+def warnings_check(groups: dict[str, dict[str, DemoSet]], engine: Engine,
                    cache: Path | None = None) -> dict:
     """Every taught batch of every setup, learned by the default learner and replayed from the
     inside grid, then scored: ``{records: [{group, setup, batch, success, n, warnings: [kinds]}],
@@ -325,7 +355,7 @@ def warnings_check(groups: dict[str, dict[str, DemoSet]], workers: int,
                     continue
                 specs.append((group, name, i, spec))
                 items.append((SCENE_OF[name], spec))
-    outcomes = replay_all(items, workers, cache, desc="replays, every taught batch")
+    outcomes = replay_all(items, engine, cache, desc="replays, every taught batch")
     out: dict = {"records": [], "refused": refused, "failing": 0, "failing_warned": 0,
                  "clean": 0, "clean_warned": 0, "kinds": {}, "notes": {}}
     for (group, name, i, spec), ok in zip(specs, outcomes):
@@ -370,30 +400,28 @@ def main(argv: list[str] | None = None) -> None:
                    help="statistics: the train batches only (how the statistic is chosen)")
     args = p.parse_args(argv)
     results: dict = {}
-    try:
+    with make_engine("local", args.workers) as engine:
         if args.only in (None, "drift"):
-            sets = demo_sets("train", args.workers, args.cache)
+            sets = demo_sets("train", engine, args.cache)
             results["drift"] = {k: drift_summary(v) for k, v in
                                 drift_angles(sets[TWO_AXES]).items()}
             print(json.dumps(results["drift"], indent=1))
         if args.only in (None, "statistics"):
-            results["statistics"] = statistics(demo_sets("train", args.workers, args.cache),
+            results["statistics"] = statistics(demo_sets("train", engine, args.cache),
                                                None if args.train_only else
-                                               demo_sets("test", args.workers, args.cache),
-                                               demo_sets("bench", args.workers, args.cache))
+                                               demo_sets("test", engine, args.cache),
+                                               demo_sets("bench", engine, args.cache))
             print(statistics_markdown(results["statistics"]))
         if args.only in (None, "stiffness"):
-            results["stiffness"] = {g: stiffness_check(demo_sets(g, args.workers, args.cache),
-                                                       args.workers, args.cache)
+            results["stiffness"] = {g: stiffness_check(demo_sets(g, engine, args.cache),
+                                                       engine, args.cache)
                                     for g in ("bench", "test")}
             print(stiffness_markdown(results["stiffness"]))
         if args.only in (None, "warnings"):
             results["warnings"] = warnings_check(
-                {g: demo_sets(g, args.workers, args.cache) for g in args.groups.split(",")},
-                args.workers, args.cache)
+                {g: demo_sets(g, engine, args.cache) for g in args.groups.split(",")},
+                engine, args.cache)
             print(warnings_markdown(results["warnings"]))
-    finally:
-        parallel.shutdown()
     if args.json:
         args.json.write_text(json.dumps(results, indent=1, default=float))
 
@@ -409,7 +437,7 @@ def stiffness_markdown(check: dict) -> str:
     for group, res in check.items():
         for variant in VARIANTS:
             k, n = res[variant]["all"]
-            lo, hi = wilson_ci(k, n) or (0, 0)
+            lo, hi = wilson_interval(k, n) or (0, 0)
             per = "; ".join(f"{name}: {' '.join(v)}" for name, v in res[variant].items()
                             if name != "all")
             lines.append(f"| {group} | {variant} | {k}/{n} ({100 * k / n:.0f} % [{100 * lo:.0f}, "

@@ -55,6 +55,9 @@ def run(ctx: Context) -> BatchingsPart | None:
     return {"batchings": bt} if bt else None
 
 
+LABELS = {"sides": "sides (the paper's: two per side)"}
+
+
 def rows(res) -> Table:
     bt = res["batchings"]
     setups = list(next(iter(bt.values())))
@@ -62,7 +65,7 @@ def rows(res) -> Table:
     for setup in setups:
         for b, by in bt.items():
             r = by[setup]
-            out.append([setup if b == next(iter(bt)) else "", b,
+            out.append([setup if b == next(iter(bt)) else "", LABELS.get(b, b),
                         f"{r['robust']['n']}/{r['robust']['batches']}"]
                        + [cells.mean_ci(r[est]) for est, _l in ESTIMATOR_LABELS]
                        + [cells.pct_ci(r["robust"]["axes_correct"],
@@ -74,7 +77,8 @@ def rows(res) -> Table:
             "the operator must plan; *sides*: two per valley side, the paper's batching (on a "
             "funnel: the order taught); *one-sided*: every batch from one valley side or one "
             "funnel quadrant. Mean [bootstrap 95 %] of the direction error "
-            "[deg]; axis count right with the Table I threshold [Wilson 95 %].")
+            "[deg]; axis count right by the learner's default count (θ⊥; Table I's θ threshold "
+            "reported only) [Wilson 95 %].")
     return Table("What batching does", ["setup", "batching", "batches"]
                  + [f"{lab} [deg]" for _e, lab in ESTIMATOR_LABELS]
                  + ["axis count right (robust)", "paper (two per side)"], out, note)

@@ -60,6 +60,8 @@ class BenchConfig:
     noise_demos: int = 24  # per level and setup
     noise_setups: tuple[str, ...] = ("valley-direct", "valley-indirect", "funnel")
     folds: int = 5  # θ judged out of sample: k-fold over the batches, stratified by setup
+    #: the default axis count (θ⊥) on fresh demonstrations, per setup (issue 19: 40 batches)
+    heldout_demos: int = 160
     grid: int = 11  # reproduction starts: grid × grid over the start plane
     outside_starts: int = 24  # per scene, just beyond the opening's rim (reproduction)
     reproduction_specs: int = 5  # specs (first taught batches) replayed from spec_starts starts
@@ -88,6 +90,11 @@ class BenchConfig:
     phases_demos: int = 16  # trough-notch demonstrations per teacher (issue 21; 0: no part)
     phases_starts: int = 24  # inside starts, the chain and the single spec each
     phases_teachers: tuple[str, ...] = ("human", "scripted")  # the bench's teacher first
+    #: the crested valley (issue 19): demonstrations, specs of the first batches, grid × grid
+    #: inside starts (0 demonstrations: no part)
+    axis_scene_demos: int = 24
+    axis_scene_specs: int = 5
+    axis_scene_grid: int = 5
     workers: int = 2  # processes (or a local Ray's CPUs) for the simulations
     engine: str = "local"  # app.fanout.ENGINES: local processes or Ray
     address: str | None = None  # a Ray cluster to run on (engine "ray")
@@ -105,7 +112,9 @@ class BenchConfig:
                            frictions=(0.3, 0.7, 0.95, 1.05, 1.3, 1.5), friction_starts=4,
                            friction_study_demos=8, aim_goal_demos=8, speed_steps=2000,
                            speed_replays=4, learn_demos=1000, extra_seeds=1, seed_demos=8,
-                           six_d_demos=4, six_d_starts=4, phases_demos=8, phases_starts=8), **kw)
+                           six_d_demos=4, six_d_starts=4, phases_demos=8, phases_starts=8,
+                           heldout_demos=16, axis_scene_demos=8, axis_scene_specs=2,
+                           axis_scene_grid=3), **kw)
 
     @classmethod
     def tiny(cls, **kw) -> "BenchConfig":
@@ -120,7 +129,9 @@ class BenchConfig:
                            aim_goal_demos=4, aim_goal_scenes=("funnel",),
                            speed_steps=300, speed_replays=2, learn_demos=40,
                            extra_seeds=1, seed_demos=4, six_d_demos=4, six_d_starts=1,
-                           phases_demos=4, phases_starts=1, phases_teachers=()), **kw)
+                           phases_demos=4, phases_starts=1, phases_teachers=(),
+                           heldout_demos=4, axis_scene_demos=4, axis_scene_specs=1,
+                           axis_scene_grid=1), **kw)
 
     def to_dict(self) -> dict:
         return asdict(self)

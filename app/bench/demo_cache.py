@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from app.fanout import Engine
 from learner.demonstration import Demonstration
 
 from .config import Setup
@@ -72,7 +73,7 @@ def load_set(path: Path, setup: Setup) -> DemoSet:
                    index["teacher"], float(index["wall_s"]))
 
 
-def cached_sets(requests: list[tuple[Setup, int, float, tuple[int, ...]]], workers: int,
+def cached_sets(requests: list[tuple[Setup, int, float, tuple[int, ...]]], engine: Engine,
                 cache: Path = DEFAULT_CACHE, teacher: str = "human",
                 desc: str = "demonstrations") -> list[DemoSet]:
     """:func:`app.bench.demos.generate` for ``(setup, n, noise_deg, seed)`` requests, each set read
@@ -81,7 +82,7 @@ def cached_sets(requests: list[tuple[Setup, int, float, tuple[int, ...]]], worke
     paths = [set_path(cache, s, n, noise, seed, teacher) for s, n, noise, seed in requests]
     missing = [k for k, p in enumerate(paths) if not p.exists()]
     if missing:
-        made = generate([requests[k] for k in missing], workers, desc, teacher)
+        made = generate([requests[k] for k in missing], engine, desc, teacher)
         for k, demo_set in zip(missing, made):
             save_set(paths[k], demo_set)
     return [load_set(p, req[0]) for p, req in zip(paths, requests)]

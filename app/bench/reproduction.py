@@ -20,10 +20,12 @@ along the fixture's axis meets the entry plane:
   controller along d can succeed; drawn on the map, counted apart, and run with the learned
   impedance only (a success there would mean a d far off the task, or a bug).
 
-Three controllers run from every start, all along the same x*(t) with the same stopping rule:
+Four controllers run from every start, all along the same x*(t) with the same stopping rule:
 the learned impedance (K = R V Rᵀ, k = 500 N/m), the **isotropic** baseline (K = 500 N/m · I:
 the learned d and the same stiffness scale, compliant in no chosen direction,
-:class:`app.fanout.IsotropicSpec`) and the **stiff** baseline (K = 3000 N/m · I).
+:class:`app.fanout.IsotropicSpec`), the **stiff** baseline (K = 3000 N/m · I) and the **ddT**
+baseline (K = k d dᵀ from the same d: stiff along d only, no compliant axis learned, issue 19:
+where it does as well as the learned spec, the axis count was not tested).
 Success: the final tip within the scene's tolerance of the goal (:mod:`scenes.replay`); rates
 carry a Wilson 95 % interval over the starts (the spec is one; its own spread is not in it).
 """
@@ -49,7 +51,7 @@ from .reproduction_starts import CLASSES, OUTSIDE_BAND_M, edge, grid_starts, out
 from .section import Figure, Row, Section, Table
 from .stats import Rate
 
-CONTROLLERS = ("impedance", "isotropic", "stiff")
+CONTROLLERS = ("impedance", "isotropic", "stiff", "ddT")
 
 
 class Outcome(TypedDict):
@@ -78,6 +80,7 @@ class SceneReproduction(TypedDict):
     impedance: ControllerOutcome
     isotropic: ControllerOutcome
     stiff: ControllerOutcome
+    ddT: ControllerOutcome
     starts: list[dict]  # every replay: index, class, uv, controller, start, ran, success, ...
 
 
@@ -111,7 +114,7 @@ def _summary(results: list[dict]) -> Outcome:
 
 
 def baselines(repro: dict) -> dict:
-    """``{scene: {impedance|isotropic|stiff: {success_rate, ci95, success, n}}}``: the inside
+    """``{scene: {impedance|isotropic|stiff|ddT: {success_rate, ci95, success, n}}}``: the inside
     starts' rates of the reproduction section, the controllers side by side."""
     return {scene: {ctrl: {k: r[ctrl][k] for k in ("success_rate", "ci95", "success", "n")}
                     for ctrl in CONTROLLERS} for scene, r in repro.items()}
@@ -121,7 +124,7 @@ def reproduction(sets: dict[str, DemoSet], grid: int, batch_size: int, theta_thr
                  engine: Engine, keep_trajectories: bool = False,
                  scenes=tuple(REPRODUCTION_SCENES), n_outside: int = 0
                  ) -> tuple[dict[str, SceneReproduction], dict[str, tuple]]:
-    """``{scene: {spec, impedance: {...}, isotropic: {...}, stiff: {...}, starts: [...]}}``
+    """``{scene: {spec, impedance|isotropic|stiff|ddT: {...}, starts: [...]}}``
     (rates over the inside starts, with the margin, outside and far starts beside) and the
     learned ``{scene: (spec, batch, batch index)}``."""
     learned, tasks = {}, []
@@ -153,6 +156,10 @@ def _entry(scene: str, spec, batch, index: int, mine: list[dict]) -> SceneReprod
                                 spec.direction, scene_info(scene).expected_direction),
                             "n_compliant_axes": int(spec.n_compliant_axes),
                             "theta": float(spec.theta) if np.isfinite(spec.theta) else None,
+                            "axis_ratio": (float(spec.axis_ratio)
+                                           if np.isfinite(spec.axis_ratio) else None),
+                            "axis_count": spec.axis_count,
+                            "stiffness_rule": spec.stiffness_rule,
                             "speed": float(spec.speed)}}
     for ctrl in CONTROLLERS:
         rs = [r for r in mine if r["tag"][4] == ctrl]
@@ -210,7 +217,8 @@ def run(ctx: Context) -> ReproductionPart | None:
     return {"reproduction": rep, "baselines": baselines(rep)}
 
 
-LABELS = {"impedance": None, "isotropic": " (500 N/m · I)", "stiff": " (3000 N/m · I)"}
+LABELS = {"impedance": None, "isotropic": " (500 N/m · I)", "stiff": " (3000 N/m · I)",
+          "ddT": " (k d dᵀ)"}
 
 
 def _controller_row(scene: str, ctrl: str, r: dict) -> Row:
@@ -238,15 +246,17 @@ def rows(res) -> Table:
         + (f", {len(r['spec']['warnings'])} warning(s)" if r["spec"].get("warnings") else "")
         for scene, r in res["reproduction"].items() if "direction_error_deg" in r["spec"])
     note = (f"Specs (the first batch of 4 in the order taught that the learner accepts): {specs}. "
-            "All three controllers follow the same x*(t) along the learned d with the same "
+            "All four controllers follow the same x*(t) along the learned d with the same "
             "stopping rule; *isotropic*: K = 500 N/m in every direction (the learned stiffness "
-            "scale, no compliant axis chosen). Success = final tip within 6 mm of the goal, "
+            "scale, no compliant axis chosen); *ddT*: K = k d dᵀ, stiff along d only (issue 19: "
+            "as good as the learned spec where the axis count does not matter). Success = final "
+            "tip within 6 mm of the goal, "
             "k/n (rate [Wilson 95 %]). *inside*: starts in the valid region (the rates of "
             "results.json); *margin*: over the opening outside the valid region; *outside*: "
             "the opening missed by 0-8 mm (the tool lands on the rim itself); *far*: further out. "
             "Final error and peak contact force over the inside starts. Paper: "
             f"\"{PAPER['reproduction']}\". Map: `{res['figures'].get('reproduction', '')}`.")
-    return Table("Reproduction: learned impedance against an isotropic and a stiff baseline",
+    return Table("Reproduction: learned impedance against isotropic, stiff and k d dᵀ baselines",
                  ["scene", "controller", "inside: success", "final error, median [mm]",
                   "peak force, median [N]", "peak force, max [N]", "margin: success",
                   "outside (0-8 mm beyond the rim): success", "far: success"], out, note)
@@ -256,11 +266,12 @@ def headline(res) -> list[Row]:
     out = []
     for scene, r in res.get("baselines", {}).items():
         o = res["reproduction"][scene]
-        out.append([f"reproduction, {scene}, inside: learned / isotropic / stiff",
+        out.append([f"reproduction, {scene}, inside: learned / isotropic / stiff / ddT",
                     " / ".join(cells.rate(r[c]) for c in CONTROLLERS),
                     "every start through the opening reached the bottom"
                     if scene.startswith("funnel") else ""])
-        out.append([f"reproduction, {scene}, 0-8 mm beyond the rim: learned / isotropic / stiff",
+        out.append([f"reproduction, {scene}, 0-8 mm beyond the rim: learned / isotropic / stiff "
+                    "/ ddT",
                     " / ".join(cells.rate(o[c].get("outside")) for c in CONTROLLERS), ""])
     return out
 
@@ -270,8 +281,9 @@ def draw(res, path) -> None:
     repro = res["reproduction"]
     plt = pyplot()
     scenes = list(repro)
-    fig, axes = plt.subplots(len(CONTROLLERS), len(scenes), figsize=(4.2 * len(scenes), 12),
-                             dpi=100, squeeze=False)
+    fig, axes = plt.subplots(len(CONTROLLERS), len(scenes),
+                             figsize=(4.2 * len(scenes), 4 * len(CONTROLLERS)), dpi=100,
+                             squeeze=False)
     for j, scene in enumerate(scenes):
         for i, ctrl in enumerate(CONTROLLERS):
             if ctrl not in repro[scene]:

@@ -2,7 +2,7 @@
 (``results.json`` ``reproduction_by_batch``).
 
 The specs of the first ``reproduction_specs`` taught batches the learner accepts, each replayed
-by the reproduction's three controllers (:data:`app.bench.reproduction.CONTROLLERS`) from the same
+by the reproduction's controllers (:data:`app.bench.reproduction.CONTROLLERS`) from the same
 ``spec_starts`` seeded inside starts (:meth:`scenes.registry.StartRegion.sample`, valid). Runs
 after the reproduction section, only when it produced its figures.
 """
@@ -43,7 +43,10 @@ class SceneByBatch(TypedDict):
     impedance: Rate
     isotropic: Rate
     stiff: Rate
+    ddT: Rate
     specs: list[SpecOutcome]
+    #: the learned impedance's rate per spec, in the specs' order (issue 19: each >= 0.9)
+    success_rates: list[float | None]
 
 
 class ByBatchPart(TypedDict):
@@ -57,7 +60,8 @@ def spec_spread(sets: dict[str, DemoSet], batch_size: int, theta_threshold: floa
     ``n_specs`` taught batches the learner accepts, each replayed by every controller from the
     same ``n_starts`` seeded inside starts (:meth:`scenes.registry.StartRegion.sample`, valid).
     ``{scene: {controller: {success, n, success_rate, ci95}, "specs": [{batch_index,
-    direction_error_deg, n_compliant_axes, theta, success: {controller: k}, n}]}}``; the pooled
+    direction_error_deg, n_compliant_axes, theta, success: {controller: k}, n}],
+    "success_rates": [the learned impedance's rate of each spec]}}``; the pooled
     Wilson interval treats the spec × start pairs as independent, which they are not quite
     (each spec serves ``n_starts`` of them): read it as a lower bound of the uncertainty."""
     tasks, specs = [], {}
@@ -104,6 +108,8 @@ def spec_spread(sets: dict[str, DemoSet], batch_size: int, theta_threshold: floa
                          for ctrl in CONTROLLERS},
              "n": n_starts_of(rs, m)}
             for m, (i, spec) in enumerate(mine)]
+        entry["success_rates"] = [sp["success"]["impedance"] / sp["n"] if sp["n"] else None
+                                  for sp in entry["specs"]]
         out[scene] = entry
     return out
 
@@ -128,23 +134,24 @@ def rows(res) -> Table:
         per = "; ".join(
             f"#{sp['batch_index'] + 1}: {sp['direction_error_deg']:.0f}°, "
             f"{sp['n_compliant_axes']} ax, {sp['success']['impedance']}/"
-            f"{sp['success']['isotropic']}/"
-            f"{sp['success']['stiff']} of {sp['n']}" for sp in r["specs"])
+            f"{sp['success']['isotropic']}/{sp['success']['stiff']}/"
+            f"{sp['success'].get('ddT', '–')} of {sp['n']}" for sp in r["specs"])
         out.append([scene, str(len(r["specs"]))] + [cells.rate(r[c]) for c in CONTROLLERS]
                    + [per])
     note = ("The specs of the first taught batches the learner accepts, each replayed by the three "
             "controllers from the same seeded inside starts: how much the reproduction depends on "
             "which batch taught it. Per batch: its d's error, its axis count, and the starts "
-            "reached by learned / isotropic / stiff. The Wilson interval counts spec × start "
+            "reached by learned / isotropic / stiff / ddT (k d dᵀ). The Wilson interval counts "
+            "spec × start "
             "pairs as independent, which they are not quite: a lower bound of the uncertainty.")
     return Table("Reproduction, batch by batch",
-                 ["scene", "specs", "learned", "isotropic", "stiff", "per batch"], out, note)
+                 ["scene", "specs", "learned", "isotropic", "stiff", "ddT", "per batch"], out, note)
 
 
 def headline(res) -> list[Row]:
     return [[f"reproduction, {scene}, specs of the first {len(r['specs'])} batches × "
              f"{r['specs'][0]['n'] if r['specs'] else 0} inside starts: learned / "
-             "isotropic / stiff", " / ".join(cells.rate(r[c]) for c in CONTROLLERS), ""]
+             "isotropic / stiff / ddT", " / ".join(cells.rate(r[c]) for c in CONTROLLERS), ""]
             for scene, r in res.get("reproduction_by_batch", {}).items()]
 
 

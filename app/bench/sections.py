@@ -8,9 +8,9 @@ rows, its figure and ``SECTION``, :mod:`app.bench.section`) and one line here; i
 
 from __future__ import annotations
 
-from . import (batch_size, batchings, contact, demonstrations, friction, friction_study, noise,
-               phases, reproduction, reproduction_by_batch, sanity, seeds, segmentation, speed,
-               table1, theta)
+from . import (axis_scene, batch_size, batchings, contact, demonstrations, friction,
+               friction_study, noise, phases, reproduction, reproduction_by_batch, sanity, seeds,
+               segmentation, speed, table1, theta)
 from .section import Section
 from .six_d import section as six_d
 
@@ -25,6 +25,7 @@ SECTIONS: tuple[Section, ...] = (
     batch_size.SECTION,  # batch size 2..5
     reproduction.SECTION,  # learned impedance against the isotropic and stiff baselines
     reproduction_by_batch.SECTION,  # the first batches' specs, each replayed
+    axis_scene.SECTION,  # the crested valley: one learned axis against k d dᵀ (issue 19)
     seeds.SECTION,  # repeatability of Table I and Fig. 5 over seeds
     noise.SECTION,  # the teacher's aim error
     friction.SECTION,  # friction against Eq. 13, where the push lands and along the path

@@ -6,6 +6,15 @@ is the run's shared threshold (:attr:`app.bench.context.Context.threshold`), whi
 reports (``results.json`` ``theta_threshold_used``, always) beside ``theta`` (the batches' θ in
 the order taught, the threshold, in sample and held out) and ``theta_sides_only`` (the same
 demonstrations batched by valley side only, the paper's protocol as printed), drawn as Fig. 5.
+
+``theta.heldout_accuracy``, ``heldout_ci95`` and ``heldout_wilson_low`` (issue 19) are the
+default learner's axis count, θ⊥ at its shipped threshold (:mod:`learner.perpendicular`), on
+``heldout_demos`` fresh demonstrations per setup (40 batches of 4 in a full run, seeds neither
+the statistic nor its threshold saw) in the order taught, with the paper's two-per-side
+batching beside (``heldout_by_batching``): :func:`app.bench.axis_count.heldout`. Eq. 7's θ
+judged by k-fold over the run's own batches keeps its figures under ``kfold_heldout_accuracy``
+and ``kfold_heldout_ci95`` (``insample_*``, ``per_setup``, ``folds``, ``thresholds``: the
+folds').
 """
 
 from __future__ import annotations
@@ -20,6 +29,7 @@ from .context import ONE_AXIS, TWO_AXES, Context
 from .plotting import pyplot, save
 from .section import Figure, Row, Section, Table
 from .table1 import expected
+from .axis_count import heldout
 from .threshold import batch_records, calibration, kfold, theta_result
 
 
@@ -42,8 +52,13 @@ class Theta(TypedDict, total=False):
     folds: int
     thresholds: list[float]
     insample_threshold: float
-    heldout_accuracy: float | None
+    kfold_heldout_accuracy: float | None  # Eq. 7's θ, k-fold over the run's batches
+    kfold_heldout_ci95: tuple[float, float] | None
+    heldout_accuracy: float | None  # θ⊥ (the default count) on fresh batches, taught order
     heldout_ci95: tuple[float, float] | None
+    heldout_wilson_low: float | None
+    heldout_batches: int
+    heldout_by_batching: dict[str, dict]  # taught, sides: {right, n, accuracy, ci95, per_setup}
     insample_accuracy: float | None
     insample_ci95: tuple[float, float] | None
     per_setup: dict[str, dict]
@@ -72,7 +87,14 @@ def run(ctx: Context) -> ThetaPart:
         {name: expected(s.setup)[1] for name, s in sets.items()}, cfg.folds, cfg.seed,
         cfg.batch_size))
     if folds:
+        folds["kfold_heldout_accuracy"] = folds.pop("heldout_accuracy")
+        folds["kfold_heldout_ci95"] = folds.pop("heldout_ci95")
         part["theta"].update(folds)
+    if cfg.heldout_demos > 0:
+        fresh = ctx.step("theta_heldout", lambda: heldout(
+            ctx.engine, cfg.heldout_demos, cfg.noise_deg, cfg.teacher))
+        if fresh:
+            part["theta"].update(fresh)
     return part
 
 
@@ -94,8 +116,10 @@ def rows(res) -> Table:
            ["separable", sep(t), sep(s), "yes"],
            ["batches direct / indirect", f"{len(t['direct'])} / {len(t['indirect'])}",
             f"{len(s['direct'])} / {len(s['indirect'])}" if s else "–", "7 / 7"]]
-    if "heldout_accuracy" in t:
+    if "kfold_heldout_accuracy" in t:
         out += _fold_rows(t)
+    if "heldout_by_batching" in t:
+        out += _fresh_rows(t)
     note = (f"θ = λc,1/λc,2 (Eq. 7) over batches of {t['batch_size']} in the order taught, "
             "learned from force and position only. Threshold: the paper's midpoint when the sets "
             "separate, else the threshold that counts the most valley batches right "
@@ -116,12 +140,26 @@ def _fold_rows(t: Theta) -> list[Row]:
              cells.pct_ci(t["insample_accuracy"], t["insample_ci95"]), "",
              "right on all setups"],
             [f"axis count right, held out ({t['folds']}-fold)",
-             cells.pct_ci(t["heldout_accuracy"], t["heldout_ci95"]), "", "not reported"],
+             cells.pct_ci(t["kfold_heldout_accuracy"], t["kfold_heldout_ci95"]), "",
+             "not reported"],
             ["  per setup, held out / in sample",
              "; ".join(f"{k} {cells.pct(v['heldout'])} / {cells.pct(v['insample'])}"
                        for k, v in per.items()), "", ""],
             ["  the folds' thresholds", ", ".join(cells.num(v, ".1f") for v in t["thresholds"]),
              "", ""]]
+
+
+def _fresh_rows(t: Theta) -> list[Row]:
+    """The default count (θ⊥) on fresh batches, per batching (issue 19)."""
+    label = {"taught": "in the order taught", "sides": "two per side (the paper's batching)"}
+    out = []
+    for batching, r in t["heldout_by_batching"].items():
+        per = "; ".join(f"{k} {v['right']}/{v['n']}" for k, v in r["per_setup"].items())
+        out.append([f"θ⊥ (default count, threshold {t['heldout_threshold']:g}) right on fresh "
+                    f"batches, {label.get(batching, batching)}",
+                    f"{r['right']}/{r['n']} ({cells.pct_ci(r['accuracy'], r['ci95'])}): {per}",
+                    "", "not reported"])
+    return out
 
 
 def headline(res) -> list[Row]:
@@ -134,11 +172,17 @@ def headline(res) -> list[Row]:
             f"{cells.num(t['threshold'], '.1f', 'inf')}"
             + ("" if t["separable"] else " (OVERLAP)"),
             f"{p['min_direct']} / {p['max_indirect']} / {p['threshold']}"]]
-    if "heldout_accuracy" in t:
-        out.append([f"axis count right, all setups: in sample / held out ({t['folds']}-fold)",
+    if "kfold_heldout_accuracy" in t:
+        out.append([f"θ (Eq. 7) axis count right, all setups: in sample / held out "
+                    f"({t['folds']}-fold)",
                     f"{cells.pct_ci(t['insample_accuracy'], t['insample_ci95'])} / "
-                    f"{cells.pct_ci(t['heldout_accuracy'], t['heldout_ci95'])}",
+                    f"{cells.pct_ci(t['kfold_heldout_accuracy'], t['kfold_heldout_ci95'])}",
                     "right on all setups (in sample)"])
+    if "heldout_by_batching" in t:
+        by = t["heldout_by_batching"]
+        out.append(["axis count (θ⊥, the default) right on fresh batches, all setups: taught / "
+                     "two per side", " / ".join(cells.pct_ci(by[b]["accuracy"], by[b]["ci95"])
+                                                 for b in ("taught", "sides") if b in by), ""])
     return out
 
 
@@ -170,9 +214,10 @@ def draw(res, path) -> None:
     ax.set_xlabel("θ = λc,1 / λc,2 (Eq. 7)")
     ax.set_ylabel("batches")
     title = f"Fig. 5 in simulation: θ over batches of {theta['batch_size']}"
-    if theta.get("heldout_accuracy") is not None:
-        title += (f"\naxis count right: {100 * theta['insample_accuracy']:.0f}% in sample, "
-                  f"{100 * theta['heldout_accuracy']:.0f}% held out ({theta['folds']}-fold)")
+    if theta.get("kfold_heldout_accuracy") is not None:
+        title += (f"\nθ's axis count right: {100 * theta['insample_accuracy']:.0f}% in sample, "
+                  f"{100 * theta['kfold_heldout_accuracy']:.0f}% held out "
+                  f"({theta['folds']}-fold)")
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
     save(fig, path)

@@ -23,7 +23,7 @@ import numpy as np
 from learner.errors import ComplyError
 
 ISOTROPIC_K = 500.0  # [N/m] the isotropic baseline's stiffness on every axis (the paper's k)
-BASELINES = ("stiff", "isotropic")
+BASELINES = ("stiff", "isotropic", "ddT")
 
 
 @dataclass(frozen=True)
@@ -41,6 +41,13 @@ class IsotropicSpec:
     def along(cls, spec, k: float = ISOTROPIC_K) -> "IsotropicSpec":
         return cls(k * np.eye(3), np.asarray(spec.direction, dtype=float), float(spec.speed))
 
+    @classmethod
+    def only_d(cls, spec) -> "IsotropicSpec":
+        """The ``ddT`` baseline (issue 19): K = k d dᵀ from the learned d and k, stiff along d
+        only, both directions perpendicular to it compliant (no compliant axis learned)."""
+        d = np.asarray(spec.direction, dtype=float)
+        return cls(float(spec.k) * np.outer(d, d), d, float(spec.speed))
+
 
 @dataclass(frozen=True)
 class ReplayTask:
@@ -49,7 +56,8 @@ class ReplayTask:
     scene: str
     spec: Any  # learner.LearnedSpec (picklable)
     start: tuple[float, float, float]  # [m] tool tip, world
-    baseline: str | None  # None: learned impedance; "stiff": 3000 N/m; "isotropic": 500 N/m
+    baseline: str | None  # None: learned impedance; "stiff": 3000 N/m; "isotropic": 500 N/m;
+    #: "ddT": k d dᵀ
     friction: float | None = None
     keep_trajectory: bool = False
     tag: Any = None  # passed back untouched
@@ -79,6 +87,8 @@ def run_replay_task(task: ReplayTask) -> dict:
     spec, baseline = task.spec, task.baseline
     if baseline == "isotropic":
         spec, baseline = IsotropicSpec.along(task.spec), None
+    elif baseline == "ddT":
+        spec, baseline = IsotropicSpec.only_d(task.spec), None
     try:
         r = replay_any(w, spec, np.asarray(task.start, dtype=float), baseline=baseline,
                        start_rpy_deg=task.start_rpy_deg)
