@@ -8,7 +8,8 @@ there is no threshold that separates them; the midpoint is still reported with
 ``separable = False``.
 
 The default axis count is θ⊥ (:mod:`learner.perpendicular`), which needs each batch's d: so
-:func:`calibrate` learns every batch (the default learner, :func:`learner.spec.learned_motion`) and chooses
+:func:`calibrate` learns every batch (the default learner,
+:func:`learner.spec.learned_motion`) and chooses
 θ⊥'s threshold by :func:`choose_threshold`, the paper's midpoint when the sets separate and the
 midpoint of the widest of the best gaps when they overlap; this is the rule that chose
 :data:`learner.perpendicular.DEFAULT_AXIS_THRESHOLD` on held-out measurement batches
