@@ -2,7 +2,10 @@
 
 A real robot has no ground truth, so every check here reads only what the learner has: the
 in-contact positions and forces, the Eq. 1-3 vectors and the learned d and v_des. Each check
-returns plain sentences (empty when nothing is wrong); :func:`batch_warnings` runs them all.
+returns plain sentences (empty when nothing is wrong); :func:`batch_checks` runs them all and
+sorts them into the spec's ``warnings`` (the spec is doubtful: what issue 19 measured to go with
+reproductions that fail) and ``notes`` (true of the data, but the specs it was true of did not
+fail: a demonstration that ended short, a one-sided batch whose spec has two compliant axes).
 Thresholds are the named constants below; docs/method.md gives the measurements behind them.
 
 - **Too little motion** in contact (:data:`learner.motion.MIN_MOVING_S`, ``MIN_PATH_LENGTH_M``).
@@ -10,14 +13,16 @@ Thresholds are the named constants below; docs/method.md gives the measurements 
   along d of the demonstrations must take at most ``MAX_TRAVEL_TIME_S`` (15 s), half the 30 s a
   replay is given by ``comply replay`` and the studio, the other half being left for the
   free-space approach and the lag of the impedance.
-- **Ends far apart along d**: every demonstration should end where the motion along d is
+- **Ends far apart along d** (a note): every demonstration should end where the motion along d is
   stopped (the bottom). One that ended more than ``END_SHORTFALL_M`` (10 mm) short of another,
   along d, probably stalled on the way, after allowing for d being ``END_TILT_ALLOWANCE_DEG`` off:
   ends spread sideways (along a valley's bottom line) by L would otherwise seem L · sin(error)
   apart along d (the allowance grows to d's standard error, below, when that is larger).
   "d" here and for the travel is the mean direction of the v_f (the robust d),
   whatever the estimator, so that a sideways d of Eq. 6 as printed (warned about below) does
-  not also turn sideways spread into shortfalls.
+  not also turn sideways spread into shortfalls. A note, not a warning: on the simulated bench
+  none of the taught batches it was true of (55 of 380) had a spec that failed (issue 19), the
+  other demonstrations carrying d and v_des.
 - **No compliant motion seen**: the tool moved along its own force, |v_c| < ``MIN_COMPLIANCE_RATIO``
   · |v̄| (rms over the batch: exactly when the spec has zero compliant axes; or per
   demonstration, named). That is what a teacher who aims at
@@ -30,22 +35,40 @@ Thresholds are the named constants below; docs/method.md gives the measurements 
   simulated sessions and of synthetic batches with 20° of force noise; Eq. 6 as printed
   (``paper``) strays 18-90° on most of them, which is its error against the truth too.
 - **v_f spread**: the v_f directions spread about their mean direction so widely that the
-  standard error of that mean, rms angle / sqrt(N), exceeds ``MAX_D_UNCERTAINTY_DEG`` (15°). In
-  the simulated sessions the measured force of a slide is 15-25° from the batch's mean (friction
-  tilts it toward the slide, in opposite ways on opposite sides), which balanced batches cancel:
-  their d is within a few degrees, and they should not warn.
-- **One-sided batch**: every v_c within ``ONE_SIDED_MAX_ANGLE_DEG`` (60°) of their mean direction,
-  so the batch saw the task from one side only (the paper balances the valley's sides; one-sided
-  batches learned 11-18° errors in the simulated bench against 2-5° balanced, issue 11).
+  standard error of that mean exceeds ``MAX_D_UNCERTAINTY_DEG`` (25°: with d stiff and the
+  compliant axes perpendicular to it, specs up to 27° off reproduced on the simulated bench, and
+  none that failed was more than 21° off; a 45° wall at μ 0.25 lets the push slide the tool while
+  it is within 31° of the axis, Eq. 13). In the simulated
+  sessions the measured force of a slide is 15-25° from the batch's mean, on the walls' friction
+  cone 31° (friction tilts it with the slide, in opposite ways on opposite sides), which
+  balanced batches cancel: their d is within a few degrees, and they should not warn. So the
+  tilt that leans with each compliant motion is fitted and taken out of the spread, and what an
+  unbalanced batch keeps of it is added back (:func:`direction_uncertainty_deg`); for two
+  demonstrations, or a batch too one-sided to fit the lean, it is rms angle / sqrt(N).
+- **One-sided batch**: every v_c, seen in the plane perpendicular to d, within
+  ``ONE_SIDED_MAX_ANGLE_DEG`` (60°) of their mean direction, so the batch saw the task from one
+  side only (the paper balances the valley's sides; one-sided batches learned 11-18° errors in
+  the simulated bench against 2-5° balanced, issue 11). In 3-D the part of v_c along d, which a
+  force on the walls' friction cone adds the same way on both sides, made balanced valley
+  batches look one-sided (issue 19). A warning when the spec has one compliant axis (a funnel
+  seen from one side looks like a valley: the count rests on that side), a note when it has two
+  (K = k d dᵀ is compliant all around; d may lean, which the spread check weighs).
+- **One line of approach**: a one-axis spec whose demonstrations all ended within
+  ``ONE_LINE_M`` (10 mm) of each other along c2 (the stiff axis perpendicular to d): they came
+  along one line, or slid together to one point in contact. On the simulated bench the one-axis
+  specs that failed from inside starts were exactly these (tilted funnels seen along one
+  diameter or from one quadrant: ends within 0.3-6.7 mm), the valley's ends spread at least
+  15 mm along c2 (issue 19). One demonstration is one line.
 """
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
 from .combine import DEFAULT_MIN_COMPLIANCE_RATIO, has_compliant_motion
+from .stiffness import plane_basis
 from .motion import MIN_MOVING_S, MIN_PATH_LENGTH_M, NO_SLIDING, DemoReport
 
 MAX_TRAVEL_TIME_S = 15.0  # [s] in-contact travel along d at v_des
@@ -54,8 +77,10 @@ END_SHORTFALL_M = 0.010  # [m] an end this far short of another along d
 END_TILT_ALLOWANCE_DEG = 5.0  # [deg] error of d allowed for when comparing ends along it
 MIN_COMPLIANCE_RATIO = DEFAULT_MIN_COMPLIANCE_RATIO  # |v_c| / |v̄| below: moved along its force
 MAX_D_FORCE_ANGLE_DEG = 15.0  # [deg] d from the mean force direction (at least)
-MAX_D_UNCERTAINTY_DEG = 15.0  # [deg] rms angle of the v_f about their mean, / sqrt(N)
+MAX_D_UNCERTAINTY_DEG = 25.0  # [deg] standard error of d (direction_uncertainty_deg)
 ONE_SIDED_MAX_ANGLE_DEG = 60.0  # [deg] every v_c within this of their mean direction
+ONE_LINE_M = 0.010  # [m] a one-axis batch's ends this close to each other along c2
+MIN_LEAN_LEVERAGE = 0.5  # Σ |ĉ_i - mean ĉ|² below this: too one-sided to fit the force's lean
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -152,22 +177,50 @@ def direction_away_from_motion(d: np.ndarray, v_mean: np.ndarray) -> list[str]:
             "would drive the tool where no demonstration went"]
 
 
-def direction_uncertainty_deg(v_f: np.ndarray) -> tuple[float, float]:
-    """(rms angle of the v_f (N, 3) directions about their mean, its standard error rms/sqrt(N))
-    [deg]; (0, 0) for one demonstration."""
+def direction_uncertainty_deg(v_f: np.ndarray, v_c: np.ndarray | None = None
+                              ) -> tuple[float, float]:
+    """(rms angle of the v_f (N, 3) directions about their mean [deg], the standard error of
+    that mean direction [deg]); (0, 0) for one demonstration.
+
+    Without ``v_c`` the standard error is rms / sqrt(N). With the v_c (N, 3) and N >= 3 the
+    part of the spread that the compliant motion explains is taken out first: a slide's force
+    leans with it (friction, on the wall's cone), so the v_f tilts t_i (from their mean, in the
+    plane perpendicular to it) are fitted as t_i = a + τ ĉ_i, ĉ_i the unit compliant motion in
+    that plane. The standard error is then that of the residuals (2N - 3 degrees of freedom)
+    together with the lean τ |mean ĉ| that an unbalanced batch keeps; a balanced batch whose
+    forces lean 31° with each slide has none of it (docs/method.md). A batch whose ĉ hardly
+    differ (one-sided: the one-sided check speaks) keeps rms / sqrt(N)."""
     n = v_f.shape[0]
     u = _unit(v_f)
     mean = u.mean(axis=0)
     if n < 2 or np.linalg.norm(mean) < 1e-12:
         return 0.0, 0.0
     rms = float(np.sqrt(np.mean(_angle_deg(u, mean) ** 2)))
-    return rms, rms / np.sqrt(n)
+    if v_c is None or n < 3:
+        return rms, rms / np.sqrt(n)
+    E = plane_basis(mean / np.linalg.norm(mean))
+    t = np.degrees(u @ E)  # (N, 2) tilts, small-angle
+    c = np.asarray(v_c, dtype=float) @ E
+    keep = np.linalg.norm(c, axis=1) > 0
+    if keep.sum() < 3:
+        return rms, rms / np.sqrt(n)
+    c_hat = _unit(c[keep])
+    tc, cc = t[keep] - t[keep].mean(axis=0), c_hat - c_hat.mean(axis=0)
+    spread = float(np.sum(cc ** 2))
+    if spread < MIN_LEAN_LEVERAGE:
+        return rms, rms / np.sqrt(n)
+    tau = float(np.sum(tc * cc)) / spread
+    residual = float(np.sum((tc - tau * cc) ** 2))
+    se = np.sqrt(2.0 * residual / (2 * keep.sum() - 3)) / np.sqrt(keep.sum())
+    lean = abs(tau) * float(np.linalg.norm(c_hat.mean(axis=0)))
+    return rms, float(np.hypot(se, lean))
 
 
-def direction_spread(v_f: np.ndarray) -> list[str]:
-    """The standard error of the mean direction of the v_f (N, 3), from their spread about it."""
+def direction_spread(v_f: np.ndarray, v_c: np.ndarray | None = None) -> list[str]:
+    """The standard error of the mean direction of the v_f (N, 3), from their spread about it
+    (less what the compliant motions v_c explain, when given: :func:`direction_uncertainty_deg`)."""
     n = v_f.shape[0]
-    rms, se = direction_uncertainty_deg(v_f)
+    rms, se = direction_uncertainty_deg(v_f, v_c)
     if se <= MAX_D_UNCERTAINTY_DEG:
         return []
     return [f"d is uncertain: the demonstrations' v_f spread {rms:.0f}° (rms) about their mean, "
@@ -175,12 +228,16 @@ def direction_spread(v_f: np.ndarray) -> list[str]:
             "wanted): push more consistently, or give more demonstrations"]
 
 
-def one_sided(v_c: np.ndarray, v_mean: np.ndarray,
+def one_sided(v_c: np.ndarray, v_mean: np.ndarray, d: np.ndarray | None = None,
               min_ratio: float = MIN_COMPLIANCE_RATIO) -> list[str]:
-    """Every v_c (N, 3) within ONE_SIDED_MAX_ANGLE_DEG of their mean direction, counting the
-    demonstrations with compliant motion only (at least two of them)."""
+    """Every v_c (N, 3), seen in the plane perpendicular to ``d`` (all of v_c when None), within
+    ONE_SIDED_MAX_ANGLE_DEG of their mean direction, counting the demonstrations with compliant
+    motion only (at least two of them)."""
     ratio = np.linalg.norm(v_c, axis=1) / np.maximum(np.linalg.norm(v_mean, axis=1), 1e-300)
-    c = _unit(v_c[ratio >= min_ratio])
+    seen = np.asarray(v_c, dtype=float)
+    if d is not None:
+        seen = seen - np.outer(seen @ d, d) / float(d @ d)
+    c = _unit(seen[ratio >= min_ratio])
     if c.shape[0] < 2:
         return []
     mean = c.mean(axis=0)
@@ -194,25 +251,56 @@ def one_sided(v_c: np.ndarray, v_mean: np.ndarray,
             "the other side(s)"]
 
 
-def batch_warnings(d: np.ndarray, speed: float, speed_source: str, v_mean: np.ndarray,
-                   f_hat: np.ndarray, v_f: np.ndarray, v_c: np.ndarray, starts: np.ndarray,
-                   ends: np.ndarray, reports: Sequence[DemoReport], labels: Sequence[str],
-                   min_compliance_ratio: float = MIN_COMPLIANCE_RATIO, geometric=None,
-                   v_c_force: np.ndarray | None = None) -> list[str]:
+def one_line(ends: np.ndarray, n_axes: int, c2: np.ndarray) -> list[str]:
+    """A one-axis spec whose demonstrations all ended (``ends`` (N, 3) [m], the last in-contact
+    positions) within ONE_LINE_M of each other along ``c2``, the stiff axis perpendicular to d:
+    either they came along one line, or the tool moved along c2 in contact to one end point (a
+    funnel's or a hole's), and a start off that line may need compliance along c2 too."""
+    if n_axes != 1:
+        return []
+    extent = float(np.ptp(np.asarray(ends, dtype=float) @ np.asarray(c2, dtype=float)))
+    if extent >= ONE_LINE_M:
+        return []
+    n = len(ends)
+    who = "one demonstration shows" if n == 1 else (
+        f"the {n} demonstrations ended within {1e3 * extent:.0f} mm of each other across it, "
+        "so they came along one line or slid together to one point; they show")
+    return [f"one line of approach: {who} one compliant axis, but not whether a start off that "
+            "line needs compliance across it too (a funnel or a hole approached along one line "
+            "looks like a valley); add demonstrations from starts off that line"]
+
+
+class Checks(NamedTuple):
+    """What :func:`batch_checks` found: ``warnings`` (the spec is doubtful) and ``notes``
+    (facts about the data that did not make the measured specs fail: docs/method.md)."""
+
+    warnings: list[str]
+    notes: list[str]
+
+
+def batch_checks(d: np.ndarray, speed: float, speed_source: str, v_mean: np.ndarray,
+                 f_hat: np.ndarray, v_f: np.ndarray, v_c: np.ndarray, starts: np.ndarray,
+                 ends: np.ndarray, reports: Sequence[DemoReport], labels: Sequence[str],
+                 n_axes: int, c2: np.ndarray,
+                 min_compliance_ratio: float = MIN_COMPLIANCE_RATIO, geometric=None,
+                 v_c_force: np.ndarray | None = None) -> Checks:
     """Every check, in order. Arrays (N, 3), one row per demonstration learned from: v̄, f̂, v_f,
     v_c [m/s or unit] of the estimator; ``starts``, ``ends``: the first and last in-contact
-    positions [m]. With ``geometric`` (a :class:`learner.geometric.GeometricResult`) the checks of
-    d against the force are the geometric ones (:func:`geometric_warnings`: there d leaves the
-    force by design, up to the walls' slope) and ``v_c_force``, Eq. 3's v_c, says whether the
-    tool moved across its force at all."""
+    positions [m]; ``n_axes`` the spec's compliant axes and ``c2`` (3,) the stiff axis
+    perpendicular to d of its frame [c1, c2, d]. Ends that lie apart, and a one-sided batch of a
+    two-axis spec, are notes; everything else a warning. With ``geometric`` (a
+    :class:`learner.geometric.GeometricResult`) the checks of d against the force are the
+    geometric ones (:func:`geometric_warnings`: there d leaves the force by design, up to the
+    walls' slope) and ``v_c_force``, Eq. 3's v_c, says whether the tool moved across its force
+    at all."""
     d = np.asarray(d, dtype=float)
     axis = _unit(np.mean(v_f, axis=0))  # the robust d, whatever the 2016 estimator; the geometric d
     travel = float(np.max((np.asarray(ends) - np.asarray(starts)) @ axis, initial=0.0))
     out = little_motion(reports, labels)
     out += speed_too_small(speed, travel, speed_source)
-    spread_se = direction_uncertainty_deg(v_f)[1]
+    spread_se = direction_uncertainty_deg(v_f, v_c)[1]
     tilt = max(END_TILT_ALLOWANCE_DEG, spread_se)
-    out += ends_apart(axis, ends, labels, tilt)
+    notes = ends_apart(axis, ends, labels, tilt)
     across_force = v_c if v_c_force is None else v_c_force
     out += no_compliant_motion(v_mean, across_force, labels, min_compliance_ratio)
     if geometric is None:
@@ -222,10 +310,15 @@ def batch_warnings(d: np.ndarray, speed: float, speed_source: str, v_mean: np.nd
         out += geometric_warnings(geometric, labels)
     out += direction_away_from_motion(d, v_mean)
     if geometric is None:
-        out += direction_spread(v_f)
+        out += direction_spread(v_f, v_c)
     if has_compliant_motion(v_mean, across_force, min_compliance_ratio):  # else v_c is noise
-        out += one_sided(v_c, v_mean, min_compliance_ratio)
-    return out
+        sided = one_sided(v_c, v_mean, axis, min_compliance_ratio)
+        if n_axes == 1:
+            out += sided
+        else:
+            notes += sided
+        out += one_line(ends, n_axes, c2)
+    return Checks(out, notes)
 
 
 def geometric_warnings(result, labels: Sequence[str]) -> list[str]:

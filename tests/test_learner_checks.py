@@ -11,7 +11,8 @@ import pytest
 from conftest import run_comply
 from learner import Demonstration, LearnedSpec, LearningError, learn
 from learner.checks import (direction_against_force, direction_away_from_motion,
-                            direction_spread, ends_apart, no_compliant_motion, one_sided,
+                            direction_spread, ends_apart, no_compliant_motion, one_line,
+                            one_sided,
                             speed_too_small)
 from learner.errors import FileFormatError
 from learner.evaluation import direction_error_deg
@@ -85,8 +86,8 @@ def test_spread_check_uses_the_standard_error_of_the_mean_direction():
         a = np.radians(deg)
         return np.array([[np.sin(a), 0, -np.cos(a)], [-np.sin(a), 0, -np.cos(a)],
                          [0, np.sin(a), -np.cos(a)], [0, -np.sin(a), -np.cos(a)]])
-    assert direction_spread(fan(25)) == []  # 25° rms / sqrt(4) = 12.5°
-    assert "spread 35° (rms)" in direction_spread(fan(35))[0]  # 17.5°
+    assert direction_spread(fan(45)) == []  # 45° rms / sqrt(4) = 22.5°
+    assert "spread 55° (rms)" in direction_spread(fan(55))[0]  # 27.5°
 
 
 def test_one_sided_check():
@@ -152,17 +153,33 @@ def test_d_away_from_every_motion_warns():
 
 
 def test_a_wide_spread_of_v_f_warns():
-    """Forces tilted 40° about alternating horizontal axes: the v_f fan out 40° (rms) about
-    their mean, 20° of standard error for four."""
+    """Forces tilted 60° about each slide's own direction, alternately either way: the v_f fan
+    out 60° (rms) across the compliant motions, which no lean with the slide explains: about
+    30° of standard error for four."""
     from scipy.spatial.transform import Rotation
 
     demos = []
     for i, d in enumerate(_funnel(5)):
-        R = Rotation.from_rotvec(np.radians(40) * np.array([[1, 0, 0], [0, 1, 0]][i % 2])
-                                 * (-1) ** (i // 2)).as_matrix()
+        phi = d.meta["azimuth"]
+        R = Rotation.from_rotvec(np.radians(60) * np.array([np.cos(phi), np.sin(phi), 0.0])
+                                 * (-1) ** i).as_matrix()
         demos.append(Demonstration(d.t, d.x, d.f @ R.T, name=d.name))
     assert _has(learn(demos), "d is uncertain")
     assert not _has(learn(_funnel(5)), "d is uncertain")
+
+
+@pytest.mark.parametrize("make, limit_deg", [(_funnel, 15), (_valley, 8)])
+def test_forces_on_the_friction_cone_of_a_balanced_batch_do_not_warn(make, limit_deg):
+    """Issue 19: a wrist that reads the force on the wall (on its friction cone, 31° from the
+    push on a 45° wall at μ 0.25) leans every slide's force away from the bottom, the opposite
+    way on opposite sides. A balanced batch cancels it (the funnel's quadrants only roughly):
+    d stays within a few degrees, and neither "d is uncertain" (the lean is taken out of the
+    spread) nor "one-sided batch" (the compliant motions are compared perpendicular to d) may
+    fire (before issue 19 "d is uncertain" fired on 6 of these 8 batches, "one-sided" on 2)."""
+    for seed in range(4):
+        spec = learn(make(seed, mu=0.25))
+        assert direction_error_deg(spec.direction, DOWN) < limit_deg
+        assert spec.warnings == (), spec.warnings
 
 
 def test_a_one_sided_batch_warns():
@@ -171,7 +188,42 @@ def test_a_one_sided_batch_warns():
     assert not _has(learn(_valley(6)), "one-sided batch")
 
 
-def test_a_demonstration_that_stopped_half_way_warns():
+def test_one_line_check_known_answers():
+    c2 = np.array([1.0, 0, 0])
+    ends = np.array([[0.003, 0.05, 0.0], [-0.004, -0.04, 0.0], [0.0, 0.01, 0.0]])
+    (w,) = one_line(ends, 1, c2)
+    assert w.startswith("one line of approach: the 3 demonstrations ended within 7 mm")
+    assert one_line(ends, 2, c2) == [] and one_line(ends, 0, c2) == []
+    assert one_line(ends + [[0.01, 0, 0], [0, 0, 0], [0, 0, 0]], 1, c2) == []  # 14 mm apart
+    assert one_line(ends[:1], 1, c2)[0].startswith("one line of approach: one demonstration")
+
+
+def test_a_funnel_approached_along_one_diameter_warns():
+    """Issue 19: the one-axis specs that failed on the bench were tilted funnels approached
+    along one line; a valley approached from starts spread along it is not warned."""
+    rng = np.random.default_rng(21)
+    demos = [funnel_demo(rng, azimuth=a, name=f"f{i}")
+             for i, a in enumerate((0.0, np.pi, 0.0, np.pi))]
+    spec = learn(demos)
+    assert spec.n_compliant_axes == 1 and _has(spec, "one line of approach")
+    assert not _has(learn(_valley(6)), "one line of approach")
+
+
+def test_a_one_sided_batch_with_two_axes_is_noted_not_warned():
+    """Seen from one quadrant of a funnel, the spec has two compliant axes (K = k d dᵀ,
+    compliant all around): the one-sidedness goes into the notes."""
+    rng = np.random.default_rng(22)
+    demos = [funnel_demo(rng, azimuth=a, name=f"f{i}")
+             for i, a in enumerate(np.radians([0.0, 25.0, 50.0, 75.0]))]
+    spec = learn(demos)
+    assert spec.n_compliant_axes == 2
+    assert not _has(spec, "one-sided batch")
+    assert [n for n in spec.notes if n.startswith("one-sided batch")]
+
+
+def test_a_demonstration_that_stopped_half_way_is_noted():
+    """Named in the spec's notes, not its warnings: the specs of the bench's batches with such
+    a demonstration all reached the goal (issue 19, docs/method.md)."""
     demos = _valley(8)
     d = demos[1]
     phase = contact_phase(d)
@@ -179,8 +231,9 @@ def test_a_demonstration_that_stopped_half_way_warns():
     x = d.x.copy()
     x[half:] = x[half]  # stuck on the wall, still pushing
     demos[1] = Demonstration(d.t, x, d.f, name="stuck")
-    (w,) = _has(learn(demos), "ends:")
-    assert "stuck" in w and "v0" not in w
+    spec = learn(demos)
+    (w,) = [n for n in spec.notes if n.startswith("ends:")]
+    assert "stuck" in w and "v0" not in w and not _has(spec, "ends:")
 
 
 def test_a_tiny_speed_warns():
