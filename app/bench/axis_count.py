@@ -9,7 +9,7 @@ replays, and whether the warnings fall where reproductions fail.
 
 **Demonstrations** (:func:`demo_sets`): the human-like teacher (RMS aim error 6°), the teacher
 picking every start, on the four setups of the bench, simulated once and kept under ``--cache``
-(:mod:`app.bench.demo_cache`). Four seed groups: ``train`` (seed 19019, 1, setup) chooses the
+(:mod:`app.bench.cache`; nothing is kept unless ``--cache DIR`` is given). Four seed groups: ``train`` (seed 19019, 1, setup) chooses the
 statistic and, with ``bench``, its threshold; ``test`` (19019, 2, setup) is never seen by either;
 ``bench`` is the bench's own full-run set (2016, 1, setup: the figures issue 19 quotes);
 ``check`` (19019, 3, setup) is held out from the design of the warnings. The learner sees the robot
@@ -41,12 +41,14 @@ from app.fanout import Engine, ReplayTask, make_engine, run_replay_task
 from learner.calibration import choose_threshold
 from learner.intervals import wilson_interval
 from learner.combine import theta as eq7_theta
+from learner.formats.files import atomic_write
 from learner.perpendicular import perpendicular
+from learner.spec import DEFAULT_THETA_THRESHOLD
 from learner.stiffness import plane_basis
 
 from .config import SETUPS
-from .demo_cache import DEFAULT_CACHE, cached_sets
-from .demos import DemoSet, generate, learn_batch
+from .cache import Request, cached_sets
+from .demos import DemoSet, learn_batch
 
 SEEDS = {"train": (19019, 1), "test": (19019, 2), "bench": (2016, 1), "check": (19019, 3)}
 COUNTS = {"train": 160, "test": 160, "bench": 60, "check": 160}
@@ -57,13 +59,20 @@ BATCH = 4
 ONE_AXIS, TWO_AXES = "valley-direct", "valley-indirect"
 
 
-def demo_sets(group: str, engine: Engine, cache: Path = DEFAULT_CACHE,
+def _sets(requests: list[tuple], engine: Engine, cache: Path | None, teacher: str,
+          desc: str) -> list[DemoSet]:
+    """``(setup, n, noise_deg, seed)`` requests through the bench's one demonstration cache."""
+    return cached_sets([Request(s, n, seed, None, noise, teacher)
+                        for s, n, noise, seed in requests], engine, cache, desc)
+
+
+def demo_sets(group: str, engine: Engine, cache: Path | None = None,
               n: int | None = None) -> dict[str, DemoSet]:
     """``{setup: DemoSet}`` of one seed group (module docstring), simulated once, then cached."""
     base = SEEDS[group]
     n = COUNTS[group] if n is None else n
-    sets = cached_sets([(s, n, NOISE_DEG, (*base, k)) for k, s in enumerate(SETUPS)], engine,
-                       cache, desc=f"{group} demonstrations")
+    sets = _sets([(s, n, NOISE_DEG, (*base, k)) for k, s in enumerate(SETUPS)], engine, cache,
+                 "human", f"{group} demonstrations")
     return {s.setup.name: s for s in sets}
 
 
@@ -110,7 +119,7 @@ def batch_records(demo_set: DemoSet, batching: str) -> list[dict]:
     spec itself and the batch."""
     out = []
     for batch in sides_batches(demo_set, batching):
-        spec, _why = learn_batch(batch, "robust", 8.4)
+        spec, _why = learn_batch(batch, "robust", DEFAULT_THETA_THRESHOLD)
         if spec is None:
             continue
         out.append({"d": spec.direction, "v_f": spec.v_f, "v_c": spec.v_c,
@@ -135,7 +144,7 @@ def rate(k: int, n: int) -> dict:
 
 
 def heldout(engine: Engine, n_demos: int, noise_deg: float = NOISE_DEG, teacher: str = "human",
-            cache: Path | None = DEFAULT_CACHE) -> dict:
+            cache: Path | None = None) -> dict:
     """The default learner's axis count (θ⊥ at its shipped threshold) on batches no choice saw:
     the ``test`` seed group, ``n_demos`` per setup, in the order taught and with the paper's
     batching (two per valley side). The bench's ``theta.heldout_*`` keys: ``{heldout_accuracy,
@@ -144,15 +153,13 @@ def heldout(engine: Engine, n_demos: int, noise_deg: float = NOISE_DEG, teacher:
     n}}}}``, with the statistic, threshold and seeds. ``cache`` None: simulated afresh."""
     from learner.perpendicular import DEFAULT_AXIS_THRESHOLD
     requests = [(s, n_demos, noise_deg, (*SEEDS["test"], k)) for k, s in enumerate(SETUPS)]
-    sets = (cached_sets(requests, engine, cache, teacher, "held-out demonstrations")
-            if cache is not None else generate(requests, engine, "held-out demonstrations",
-                                               teacher))
+    sets = _sets(requests, engine, cache, teacher, "held-out demonstrations")
     by: dict = {}
     for batching in BATCHINGS:
         per = {}
         for demo_set in sets:
             name = demo_set.setup.name
-            specs = [learn_batch(b, "robust", 8.4)[0] for b in sides_batches(demo_set, batching)]
+            specs = [learn_batch(b, "robust", DEFAULT_THETA_THRESHOLD)[0] for b in sides_batches(demo_set, batching)]
             right = [sp.n_compliant_axes == EXPECTED[name] for sp in specs if sp is not None]
             per[name] = {"right": int(sum(right)), "n": len(right)}
         k, n = sum(v["right"] for v in per.values()), sum(v["n"] for v in per.values())
@@ -268,7 +275,7 @@ def learn_variant(batch, variant: str):
     rule, count = VARIANTS[variant]
     try:
         return learn(batch, segmentation=FORCE_SEGMENTATION, skip_unusable=True,
-                     stiffness=rule, axis_count=count, theta_threshold=8.4)
+                     stiffness=rule, axis_count=count, theta_threshold=DEFAULT_THETA_THRESHOLD)
     except ComplyError:
         return None
 
@@ -303,7 +310,7 @@ def replay_all(items: list[tuple[str, object]], engine: Engine, cache: Path | No
     known.update(fresh)
     if store is not None and fresh:
         store.parent.mkdir(parents=True, exist_ok=True)
-        store.write_text(json.dumps(known))
+        atomic_write(store, json.dumps(known).encode())
     return [known[_spec_key(scene, spec)] for scene, spec in items]
 
 
@@ -390,7 +397,8 @@ def warnings_markdown(check: dict) -> str:
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--cache", type=Path, default=DEFAULT_CACHE)
+    p.add_argument("--cache", type=Path, default=None, metavar="DIR",
+                   help="keep the simulated demonstrations and replays in DIR and reuse them")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--only", choices=("statistics", "drift", "stiffness", "warnings"))
     p.add_argument("--json", type=Path, help="also write the figures as JSON here")
@@ -423,7 +431,7 @@ def main(argv: list[str] | None = None) -> None:
                 engine, args.cache)
             print(warnings_markdown(results["warnings"]))
     if args.json:
-        args.json.write_text(json.dumps(results, indent=1, default=float))
+        atomic_write(args.json, json.dumps(results, indent=1, default=float).encode())
 
 
 def _pct(r: dict) -> str:

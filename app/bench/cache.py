@@ -5,13 +5,15 @@ with a folder: a set already there
 (``done`` written after its last file) is read back instead of simulated; one that is not is
 simulated (one pool pass for all of them) and written, one ``.npz`` per demonstration
 (:func:`learner.formats.io.write_npz`, an exact round trip: what was recorded, contact flag and
-meta included). The folder's name holds everything that seeds the set, so a request finds only
-its own demonstrations. Without a folder nothing is kept.
+meta included). The folder's name holds everything that seeds the set and a fingerprint of the
+human-like teacher's parameters, so a request finds only its own demonstrations. Without a folder nothing is kept.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
+import hashlib
+import json
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import NamedTuple
 
@@ -38,7 +40,17 @@ class Request(NamedTuple):
     def folder_name(self) -> str:
         mu = "default" if self.mu is None else f"{self.mu:g}"
         seed = "_".join(str(s) for s in self.seed)
-        return f"{self.setup.name}-n{self.n}-seed{seed}-mu{mu}-{self.teacher}{self.noise_deg:g}"
+        return (f"{self.setup.name}-n{self.n}-seed{seed}-mu{mu}-{self.teacher}{self.noise_deg:g}"
+                f"-{teacher_fingerprint()}")
+
+
+def teacher_fingerprint() -> str:
+    """A short hash of the human-like teacher's default parameters
+    (:class:`scenes.human_teacher.HumanParams`), so that a changed teacher is simulated afresh
+    rather than read stale."""
+    from scenes.human_teacher import HumanParams
+    text = json.dumps(asdict(HumanParams()), sort_keys=True, default=str)
+    return hashlib.sha1(text.encode()).hexdigest()[:8]
 
 
 def cached_sets(requests: list[Request], engine: Engine, cache: str | Path | None = None,
