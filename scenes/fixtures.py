@@ -199,9 +199,56 @@ def build_crested_valley(body, g, friction):
          (hw + 0.03, reach + 2 * WALL, 0.5 * g["base"]), friction)
 
 
+def build_slot(body, g, friction):
+    """The blade's slot, from the floor up (docs/six_d.md has the drawing):
+
+    - the **slot**, ``2 half_x`` × ``2 half_y`` [m], ``depth`` deep, square-edged;
+    - at each of its ends a **ramp** rising outward at ``ramp_deg`` from the slot's edge by
+      ``ramp_h``: the floor of a
+    - **channel** as narrow as the slot (``2 half_y``) and as long as the slot and the ramps,
+      its side walls ``channel_h`` above the ramps' tops;
+    - a rectangular **funnel**, all four sides chamfered at 45° out by ``chamfer``, on the
+      channel; a flat top around it.
+
+    Each wall, ramp and chamfer is a thin box on its plane, solid on the side away from the
+    hollow (as :func:`add_ring`'s strips)."""
+    hx, hy, depth, c = g["half_x"], g["half_y"], g["depth"], g["chamfer"]
+    run = g["ramp_h"] / np.tan(np.deg2rad(g["ramp_deg"]))  # the ramps' horizontal length
+    lx = hx + run  # the channel's half length
+    z_ramp, z_ch = depth + g["ramp_h"], depth + g["ramp_h"] + g["channel_h"]
+    top = z_ch + c
+    up = np.array([0, 0, 1.0])
+    for sign, s in ((1.0, "p"), (-1.0, "n")):
+        ex, ey = np.array([sign, 0, 0]), np.array([0, sign, 0])
+        wx, wy = np.cross(up, ex), np.cross(up, ey)  # solid away from the hollow
+        _panel(body, f"slot_side_{s}y", hy * ey, hy * ey + z_ch * up, wy, lx + WALL, friction,
+               extend=(0.004, 0.0))  # the slot's and the channel's long side, one plane
+        _panel(body, f"slot_end_{s}x", hx * ex, hx * ex + depth * up, wx, hy + WALL, friction,
+               extend=(0.004, 0.0))
+        _panel(body, f"slot_ramp_{s}x", hx * ex + depth * up, lx * ex + z_ramp * up, wx,
+               hy + WALL, friction)
+        _panel(body, f"slot_channel_end_{s}x", lx * ex + z_ramp * up, lx * ex + z_ch * up, wx,
+               hy + WALL, friction, extend=(0.002, 0.0))
+        _panel(body, f"slot_chamfer_{s}y", hy * ey + z_ch * up, (hy + c) * ey + top * up, wy,
+               lx + c + WALL, friction)
+        _panel(body, f"slot_chamfer_{s}x", lx * ex + z_ch * up, (lx + c) * ex + top * up, wx,
+               hy + c + WALL, friction)
+    margin = 0.03  # the flat top's width around the funnel
+    ox, oy = lx + c, hy + c
+    for name, (cx, cy, sx, sy) in {
+            "py": (0, oy + margin / 2, ox + margin, margin / 2),
+            "ny": (0, -(oy + margin / 2), ox + margin, margin / 2),
+            "px": (ox + margin / 2, 0, margin / 2, oy),
+            "nx": (-(ox + margin / 2), 0, margin / 2, oy)}.items():
+        _box(body, f"slot_top_{name}", (cx, cy, top - WALL / 2), np.eye(3),
+             (sx, sy, WALL / 2), friction)
+    _slab(body, "slot_floor", ox + margin, oy + margin, g["base"], friction)
+
+
 _KINDS = {"valley": build_valley, "funnel": build_funnel, "groove": build_groove,
           "hole": build_hole, "peg_hole": build_peg_hole,
-          "crested_valley": build_crested_valley, "trough_notch": build_trough_notch}
+          "crested_valley": build_crested_valley, "trough_notch": build_trough_notch,
+          "slot": build_slot}
 
 
 def add_fixture(spec: mujoco.MjSpec, info: SceneInfo) -> None:

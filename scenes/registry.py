@@ -49,7 +49,7 @@ import numpy as np
 from learner.errors import ComplyError
 
 from . import crested_valley
-from .robot import PEG_RADIUS, TIP_RADIUS
+from .robot import BLADE_HALF_THICKNESS, BLADE_HALF_WIDTH, PEG_RADIUS, TIP_RADIUS
 
 DEFAULT_FRICTION = 0.25
 #: Where every fixture stands: its local origin in the world [m] (in front of the arm).
@@ -200,6 +200,11 @@ class SceneInfo:
         if self.phases:
             return self.phases
         return (PhaseTruth(self.title, self.expected_direction, self.expected_compliant_axes),)
+    #: (3,) unit: the starts tilt about this horizontal axis only (None: about any)
+    start_tilt_axis: np.ndarray | None = None
+    #: (3,) unit: the rotational compliant axis (one axis), or the normal of the plane of the
+    #: two (two axes); None for scenes that are not rotational
+    rotational_axis: np.ndarray | None = None
 
     @property
     def params(self) -> dict[str, float]:
@@ -249,6 +254,9 @@ class SceneInfo:
         if self.rotational:
             d["expected_rotational_compliant_axes"] = self.expected_rotational_compliant_axes
             d["max_start_tilt_deg"] = self.max_start_tilt_deg
+            d["rotational_axis"] = self.rotational_axis.tolist()
+            d["start_tilt_axis"] = (None if self.start_tilt_axis is None
+                                    else self.start_tilt_axis.tolist())
         return d
 
 
@@ -278,6 +286,11 @@ PEG_TOLERANCE = 0.003
 TROUGH_NOTCH = dict(half_width=0.035, wall_angle_deg=30.0, wall_height=0.03, length=0.14,
                     mouth_x=0.03, notch_half_width=0.047, notch_wall_angle_deg=60.0,
                     notch_height=0.009, base=0.01)
+#: The blade's slot (docs/six_d.md): 0.6 mm of clearance on both sides of the 30 × 6 mm blade,
+#: 20 mm deep, its four sides chamfered at 45° out by 8 mm.
+SLOT = dict(half_x=BLADE_HALF_WIDTH + 0.0003, half_y=BLADE_HALF_THICKNESS + 0.0003,
+            depth=0.020, ramp_deg=23.0, ramp_h=0.004, channel_h=0.008, chamfer=0.008,
+            base=0.01)
 
 
 def _valley(name: str, friction: float, **_) -> SceneInfo:
@@ -349,7 +362,27 @@ def _peg_hole(name: str, friction: float, **_) -> SceneInfo:
                      friction, opening_center=rim, opening_radius=g["chamfer_radius"],
                      geometry=dict(g, peg_radius=PEG_RADIUS), tolerance=PEG_TOLERANCE,
                      tool="peg", rotational=True, expected_rotational_compliant_axes=2,
-                     max_start_tilt_deg=15.0)
+                     max_start_tilt_deg=15.0, rotational_axis=np.array([0, 0, 1.0]))
+
+
+def _slot(name: str, friction: float, **_) -> SceneInfo:
+    g = SLOT
+    floor = FIXTURE_ORIGIN + [0, 0, g["base"]]
+    rim = floor + [0, 0, g["depth"] + g["ramp_h"] + g["channel_h"] + g["chamfer"]]
+    # starts over the chamfers: 1.5-4 mm off the slot's middle along it (x, either end), within
+    # ±4 mm across it (y), 10-25 mm above the rim (invalid: 27-29 mm along it, over the flat top)
+    region = StartRegion(rim, np.array([0, 0, 1.0]), np.array([1.0, 0, 0]), 0.014, 0.006,
+                         "box", height=(0.01, 0.025), outside_factor=5.5)
+    return SceneInfo(name, "Blade in a slot: a 30 × 6 mm blade, 0.6 mm of clearance, tilted "
+                     "across the slot", "slot", floor, np.array([0, 0, -1.0]), 2, region, 45.0,
+                     friction, opening_center=rim, opening_radius=g["half_x"] + g["ramp_h"] / np.tan(np.deg2rad(g["ramp_deg"]))
+                     + g["chamfer"],
+                     geometry=dict(g, blade_half_width=BLADE_HALF_WIDTH,
+                                   blade_half_thickness=BLADE_HALF_THICKNESS),
+                     tolerance=PEG_TOLERANCE, tool="blade", rotational=True,
+                     expected_rotational_compliant_axes=1, max_start_tilt_deg=15.0,
+                     start_tilt_axis=np.array([1.0, 0, 0]),
+                     rotational_axis=np.array([1.0, 0, 0]))
 
 
 def _crested_valley(name: str, friction: float, **_) -> SceneInfo:
@@ -388,6 +421,7 @@ def _trough_notch(name: str, friction: float, **_) -> SceneInfo:
 
 
 _BUILDERS = {
+    "blade-in-slot": (_slot, {}),
     "chamfered-hole": (_hole, {}),
     "crested-valley": (_crested_valley, {"friction": crested_valley.FRICTION}),
     "funnel": (_funnel, {"tilt_deg": 0.0}),

@@ -58,8 +58,13 @@ PEG_RADIUS = 0.005
 #: The peg's lower part, the one that enters the hole, is its own geom (``tool_tip``, which
 #: touches the fixtures through explicit pairs, scenes/world.py); above it ``tool_shaft``.
 PEG_TIP_LENGTH = 0.045
+#: The blade (``tool="blade"``, the ``blade-in-slot`` scene): a flat blade 60 mm wide (along the
+#: tool's x axis) and 6 mm thick, its lower :data:`PEG_TIP_LENGTH` a box (``tool_tip``, its flat
+#: end at site ``tip``) on the peg's round shaft (``tool_shaft``) [m].
+BLADE_HALF_WIDTH = 0.03
+BLADE_HALF_THICKNESS = 0.003
 #: The tools :func:`add_robot` can mount.
-TOOLS = ("pen", "peg")
+TOOLS = ("pen", "peg", "blade")
 
 #: Collision classes: tool geoms (2) touch fixtures and floor (1); the arm touches nothing.
 TOOL_CONTYPE, TOOL_CONAFFINITY = 2, 1
@@ -136,8 +141,8 @@ def add_robot(parent_body, base_pos=(0.0, 0.0, 0.0), tool: str = "pen") -> None:
     tool.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, pos=[0, 0, TOOL_MOUNT_LENGTH / 2],
                   size=[0.012, TOOL_MOUNT_LENGTH / 2, 0], rgba=KUKA_GREY,
                   contype=0, conaffinity=0, group=1)
-    if kind == "peg":
-        _add_peg(tool)
+    if kind in ("peg", "blade"):
+        _add_peg(tool, blade=kind == "blade")
         return
     tool.add_geom(name="tool_shaft", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
                   size=[TOOL_SHAFT_RADIUS, 0, 0],
@@ -150,16 +155,23 @@ def add_robot(parent_body, base_pos=(0.0, 0.0, 0.0), tool: str = "pen") -> None:
                   conaffinity=TOOL_CONAFFINITY, group=1)
 
 
-def _add_peg(tool) -> None:
+def _add_peg(tool, blade: bool = False) -> None:
     """The peg's collision geoms on the ``tool`` body: two coaxial cylinders of
     :data:`PEG_RADIUS` from the mount to the tip, the lower :data:`PEG_TIP_LENGTH` of it
-    ``tool_tip`` (its flat end at site ``tip``), the rest ``tool_shaft``."""
+    ``tool_tip`` (its flat end at site ``tip``), the rest ``tool_shaft``; ``blade``: the lower
+    part a box :data:`BLADE_HALF_WIDTH` × :data:`BLADE_HALF_THICKNESS` instead."""
     common = dict(contype=TOOL_CONTYPE, conaffinity=TOOL_CONAFFINITY, group=1)
     split = TIP_OFFSET - PEG_TIP_LENGTH
     tool.add_geom(name="tool_shaft", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
                   size=[PEG_RADIUS, 0.5 * (split - TOOL_MOUNT_LENGTH), 0],
                   pos=[0, 0, 0.5 * (split + TOOL_MOUNT_LENGTH)], rgba=(0.55, 0.57, 0.62, 1),
                   **common)
+    if blade:
+        tool.add_geom(name="tool_tip", type=mujoco.mjtGeom.mjGEOM_BOX,
+                      size=[BLADE_HALF_WIDTH, BLADE_HALF_THICKNESS, 0.5 * PEG_TIP_LENGTH],
+                      pos=[0, 0, TIP_OFFSET - 0.5 * PEG_TIP_LENGTH],
+                      rgba=(0.80, 0.66, 0.30, 1), **common)
+        return
     tool.add_geom(name="tool_tip", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
                   size=[PEG_RADIUS, 0.5 * PEG_TIP_LENGTH, 0],
                   pos=[0, 0, TIP_OFFSET - 0.5 * PEG_TIP_LENGTH], rgba=(0.72, 0.74, 0.78, 1),
