@@ -242,19 +242,21 @@ def human_demonstration(world: World, rng: np.random.Generator, noise_deg: float
                         side: int | None = None, style: str = "direct", start=None,
                         name: str = "", spring: SpringParams = SpringParams(),
                         azimuth: float | None = None, params: HumanParams = HumanParams(),
-                        failure: str | None = "random") -> Demonstration:
+                        failure: str | None = "random", grip=None) -> Demonstration:
     """One demonstration of ``world``'s scene by the human-like teacher (module docstring).
 
     The arguments are the scripted teacher's (:func:`scenes.teacher.scripted_demonstration`);
     ``noise_deg`` is the RMS of the per-demonstration aim error [deg]. ``failure="random"``
     fails with probability ``params.failure_rate``; None never fails; a name from
-    :data:`FAILURE_MODES` forces that failure."""
+    :data:`FAILURE_MODES` forces that failure. ``grip``: how the hand holds the tool in rotation
+    (:class:`scenes.human_peg_teacher.LooseGrip`: its start orientation, turned every tick, meta
+    ``grip``; a tool still turning has not arrived); None: held pointing down, as a pen."""
     _check_settings(style, failure, noise_deg)
     info = world.scene
     a = _draw_attempt(info, rng, noise_deg, side, style, start, azimuth, params, failure)
-    ctrl = SpringController(spring)
+    ctrl = SpringController(spring) if grip is None else SpringController(spring, grip.R_start)
     sim = Simulator(world)
-    place_at_start(sim, a.start)
+    place_at_start(sim, a.start, None if grip is None else grip.R_start)
     sim.set_controller(ctrl)
     dt = sim.control_period
     n_tick = int(round(dt / sim.dt))
@@ -278,14 +280,20 @@ def human_demonstration(world: World, rng: np.random.Generator, noise_deg: float
         tremor = (1e-3 * a.plan.tremor_mm * np.sin(h.phase_tremor) * a.w_tremor)
         h.phase_tremor += 2 * np.pi * a.plan.tremor_hz * dt + rng.normal(0.0, 0.05)
         ctrl.set_anchor(h.hand + tremor)
+        if grip is not None:
+            grip.tick(sim, ctrl, h.phase, dt)
         sim.step(n_tick)
         speed = float(np.linalg.norm(sim.tip_velocity()))
-        h.still = h.still + dt if (speed < HAND_STILL_SPEED and not h.hesitating) else 0.0
+        turning = grip is not None and grip.turning  # a tool still turning has not arrived
+        h.still = (h.still + dt if (speed < HAND_STILL_SPEED and not h.hesitating
+                                    and not turning) else 0.0)
         history.append(h.phase)
     # judged after the fact, where the tool was when the hand let go (the teacher never reads it)
     final = sim.tip_position() if h.x_release is None else h.x_release
-    demo = sim.stop_recording(name=name, meta={**_meta(info, a, h, style, noise_deg, final),
-                                               **task.meta()})
+    meta = {**_meta(info, a, h, style, noise_deg, final), **task.meta()}
+    if grip is not None:
+        meta.update(grip.meta())
+    demo = sim.stop_recording(name=name, meta=meta)
     return _with_phase_times(demo, history)
 
 

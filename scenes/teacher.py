@@ -49,8 +49,8 @@ from .phase_teacher import TaskPlan
 from .replay import place_at_start
 from .sim import Simulator
 from .teacher_hand import (FOLLOW_TAU, TOUCH_FORCE, TeacherError, _tilt,  # noqa: F401
-                           felt_force, follow_orientation, followed, sample_start,
-                           tilted_start_rotation)
+                           check_tilt, felt_force, follow_orientation, followed,
+                           sample_start, tilted_start_rotation)
 from .teaching import SOFT_HOLD, SpringController, SpringParams
 from .world import World
 
@@ -210,25 +210,19 @@ def _push_until_held(sim: Simulator, ctrl: SpringController, push: _Push,
     return bool(held >= HOLD_TIME)
 
 
-def check_tilt(tilt_start_deg: float) -> None:
-    """A one-line :class:`TeacherError` unless ``tilt_start_deg`` is a number in [0, 45]."""
-    if not (np.isfinite(tilt_start_deg) and 0.0 <= tilt_start_deg <= 45.0):
-        raise TeacherError(f"tilt-start-deg: expected 0..45 degrees, got {tilt_start_deg}")
-
-
 def rerun_anchor_path(world: World, demo: Demonstration, name: str = "",
                       spring: SpringParams = SpringParams()) -> Demonstration:
     """Re-run ``demo``'s recorded hand (its ``anchor`` channel, 100 Hz) from its first joint
     angles (``q`` channel) in ``world``, which may differ (other friction, other tilt). In the
     same world with the same spring it reproduces the recording exactly (MuJoCo is
-    deterministic). A demonstration held loosely in rotation (meta ``hold``: ``"loose"``, a
-    tilted start) re-runs its grip too (its ``anchor_quat`` channel, with its spring's recorded
-    rotational stiffness). Returns the new recording."""
+    deterministic). A demonstration held loosely in rotation (:func:`recorded_grip`: meta
+    ``hold`` ``"loose"``, a tilted start or a studio recording with rotation) re-runs its grip
+    too (its ``anchor_quat`` channel, with its spring's recorded rotational stiffness,
+    :data:`~scenes.teaching.SOFT_HOLD`'s when not recorded). Returns the new recording."""
     anchor = np.asarray(demo.channels["anchor"], dtype=float)
     q0 = np.asarray(demo.channels["q"][0], dtype=float)
-    grip = None
-    if demo.meta.get("hold") == "loose" and "anchor_quat" in demo.channels:
-        grip = np.asarray(demo.channels["anchor_quat"], dtype=float)
+    grip = recorded_grip(demo)
+    if grip is not None:
         m = demo.meta
         spring = replace(spring, k_rot=float(m.get("spring_k_rot", SOFT_HOLD.k_rot)),
                          c_rot=float(m.get("spring_c_rot", SOFT_HOLD.c_rot)),
@@ -249,6 +243,23 @@ def rerun_anchor_path(world: World, demo: Demonstration, name: str = "",
     return sim.stop_recording(name=name or f"{demo.name}-rerun", meta=meta)
 
 
+def recorded_grip(demo: Demonstration) -> np.ndarray | None:
+    """The recorded orientation anchor (N, 4) w, x, y, z when ``demo`` was held loosely (meta
+    ``hold``, or, in a studio recording from before the studio wrote it, an anchor turned from
+    pointing down by more than half a degree), else None (held pointing down)."""
+    quat = demo.channels.get("anchor_quat")
+    if quat is None:
+        return None
+    quat = np.asarray(quat, dtype=float)
+    if demo.meta.get("hold") == "loose":
+        return quat
+    if demo.meta.get("hold") == "firm":
+        return None
+    down = mat_to_quat_wxyz(R_TOOL_DOWN)
+    turned = 2 * np.degrees(np.arccos(np.clip(np.abs(quat @ down), 0.0, 1.0)))
+    return quat if turned.max() > 0.5 else None
+
+
 def demonstration_function(teacher: str = "scripted"):
     """The function that makes one demonstration for ``teacher`` (:data:`TEACHERS`), called as
     ``fn(world, rng, noise_deg, side=..., style=..., azimuth=..., name=...)``."""
@@ -265,34 +276,40 @@ def scripted_batch(world: World, n: int, seed: int = 0, style: str = "direct",
                    grip: SpringParams = SOFT_HOLD) -> list[Demonstration]:
     """``n`` demonstrations with sides alternating +1, -1, ... (a batch of 4 holds 2 of each),
     by the scripted teacher or, ``teacher="human"``, the human-like one
-    (:mod:`scenes.human_teacher`; ``noise_deg`` is then the RMS of its aim error).
-    ``tilt_start_deg`` > 0: tilted starts (the scripted teacher only), about horizontal axes a
+    (:mod:`scenes.human_teacher`; ``noise_deg`` is then the RMS of its aim error; on a
+    rotational scene or from tilted starts it holds the tool loosely,
+    :mod:`scenes.human_peg_teacher`, and draws its own tilts).
+    ``tilt_start_deg`` > 0: tilted starts. The scripted teacher's are about horizontal axes a
     quarter turn apart from one demonstration to the next (+ jitter; a batch of 4 tilts every
     way, as the paper's batches hold both sides of the valley), or, with ``tilt_axis_azimuth``
-    [rad], about that one axis, its sign alternating (one rotational compliant axis)."""
+    [rad] or on a scene with a ``start_tilt_axis``, about that one axis, its sign alternating
+    (one rotational compliant axis); ``grip`` is its loose hand."""
     make = demonstration_function(teacher)
     check_tilt(tilt_start_deg)
+    info = world.scene
     extra = {}
-    if tilt_start_deg > 0:
-        if teacher != "scripted":
-            raise TeacherError("tilt-start-deg: only the scripted teacher starts tilted "
-                               "(drop --teacher human or the tilt)")
-        extra["tilt_start_deg"] = float(tilt_start_deg)
-        extra["grip"] = grip
+    if teacher == "human" and (tilt_start_deg > 0 or info.rotational):
+        from .human_peg_teacher import human_peg_demonstration
+        make, extra = human_peg_demonstration, {"tilt_start_deg": float(tilt_start_deg)}
+    elif tilt_start_deg > 0:
+        extra = {"tilt_start_deg": float(tilt_start_deg), "grip": grip}
+        if tilt_axis_azimuth is None and info.start_tilt_axis is not None:
+            tilt_axis_azimuth = float(np.arctan2(info.start_tilt_axis[1],
+                                                 info.start_tilt_axis[0]))
     rng = np.random.default_rng(seed)
-    round_opening = world.scene.start_region.shape == "disk"
+    round_opening = info.start_region.shape == "disk"
     demos = []
     for i in range(n):
         side = 1 if i % 2 == 0 else -1
         # round openings: starts spread around the rim, a quarter turn apart (+ jitter)
         azimuth = (i * np.pi / 2 + rng.uniform(-0.4, 0.4)) if round_opening else None
-        if tilt_start_deg > 0:
+        if "grip" in extra:
             extra["tilt_axis_azimuth"] = (
                 i * np.pi / 2 + np.pi / 4 + rng.uniform(-0.4, 0.4) if tilt_axis_azimuth is None
                 else tilt_axis_azimuth + (np.pi if i % 2 else 0.0))
         demos.append(make(
             world, rng, noise_deg, side=None if round_opening else side, style=style,
-            azimuth=azimuth, name=f"{world.scene.name}-{style}-{i:02d}", **extra))
+            azimuth=azimuth, name=f"{info.name}-{style}-{i:02d}", **extra))
     return demos
 
 
@@ -316,9 +333,6 @@ def teach_session(scene: str, n: int, out, seed: int = 0, style: str = "direct",
         raise TeacherError(f"seed: expected an integer >= 0, got {seed}")
     demonstration_function(teacher)  # a bad name fails before any physics runs
     check_tilt(tilt_start_deg)
-    if tilt_start_deg > 0 and teacher != "scripted":
-        raise TeacherError("tilt-start-deg: only the scripted teacher starts tilted "
-                           "(drop --teacher human or the tilt)")
     index = check_target(out, mode, n)
     world = build_world(scene, friction, tilt_deg)
     info = world.scene

@@ -26,6 +26,12 @@ class TeacherError(ComplyError):
     """A bad teacher setting (teacher, style, aim, failure mode, count)."""
 
 
+def check_tilt(tilt_start_deg: float) -> None:
+    """A one-line :class:`TeacherError` unless ``tilt_start_deg`` is a number in [0, 45]."""
+    if not (np.isfinite(tilt_start_deg) and 0.0 <= tilt_start_deg <= 45.0):
+        raise TeacherError(f"tilt-start-deg: expected 0..45 degrees, got {tilt_start_deg}")
+
+
 def _tilt(u: np.ndarray, angle_rad: float, azimuth: float) -> np.ndarray:
     """``u`` tilted by ``angle_rad`` toward azimuth ``azimuth`` [rad] around it."""
     a = np.cross(u, [1.0, 0, 0])
