@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 from learner.errors import WriteError
+from scenes.frames import quat_wxyz_to_mat
 from scenes.sim import RECORDED
 
 from . import hand_moves, phase_marks
@@ -57,7 +58,8 @@ def stop_hint(name: str, v: DemoVerdict, n_good: int) -> str:
 
 def start_recording(studio: StudioPort, name: str, meta: dict) -> None:
     w, s = studio.world, studio.state
-    s.recording = Recording(name, dict(w.scene_dict(), **meta, source="studio"))
+    s.recording = Recording(name, dict(w.scene_dict(), **w.grip_meta(), **meta,
+                                       source="studio"))
     w.start_recording()
     s.teach_message = f"**● Recording {name}…**"
     studio.overlays.trail.hide()
@@ -135,3 +137,6 @@ def before_physics_step(studio: StudioPort) -> None:
         return
     a = np.array([np.interp(tau, rerun.t_s, rerun.anchor_m[:, k]) for k in range(3)])
     studio.world.set_anchor(a)
+    if rerun.anchor_wxyz is not None:  # the sample in force at tau, as the recording held it
+        i = max(int(np.searchsorted(rerun.t_s, tau, side="right")) - 1, 0)
+        studio.world.set_orientation_anchor(quat_wxyz_to_mat(rerun.anchor_wxyz[i]))

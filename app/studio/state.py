@@ -55,6 +55,9 @@ class AnchorPathRerun:
     anchor_m: np.ndarray  # (N, 3) [m] world frame
     source: str  # the demonstration it comes from
     t0_s: float  # world time [s] when the playback started
+    #: (N, 4) w, x, y, z: the recorded orientation anchor, played back too (a loose grip), or
+    #: None (the tool held pointing down, as the recording did)
+    anchor_wxyz: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

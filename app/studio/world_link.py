@@ -189,6 +189,15 @@ class WorldLink:
     def scene_dict(self) -> dict:
         return {"name": self.name, **self.params}
 
+    def grip_meta(self) -> dict:
+        """How the hand holds the tool, for a recording's meta: ``hold`` (``"loose"`` or
+        ``"firm"``) and the spring's rotational gains (what
+        :func:`scenes.teacher.rerun_anchor_path` and Re-run anchor path read)."""
+        p = self.spring.params
+        return {"hold": "loose" if self.loose_grip else "firm", "spring_k_rot": p.k_rot,
+                "spring_c_rot": p.c_rot, "spring_k_twist": p.k_twist,
+                "spring_c_twist": p.c_twist}
+
     # ---- teaching -----------------------------------------------------------------------------
     def set_anchor(self, p) -> None:
         p = np.asarray(p, dtype=float)

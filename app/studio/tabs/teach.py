@@ -34,6 +34,8 @@ from app.palette import BLUE, GREEN, INK, ORANGE, RED, hex_color
 from learner import Demonstration
 from learner.errors import ComplyError
 from learner.single import backward_velocity
+from scenes.frames import R_TOOL_DOWN, quat_wxyz_to_mat
+from scenes.teacher import recorded_grip
 
 from .. import phase_marks
 from ..demo_store import safe_contact_mask
@@ -357,8 +359,12 @@ def on_rerun(studio: StudioPort, intent: Intent) -> None:
     q0 = demo.channels["q"][0] if "q" in demo.channels else None
     studio.world.reset(q=q0)
     anchor = np.asarray(demo.channels["anchor"], dtype=float)
+    grip = recorded_grip(demo)  # the recorded orientation too, held as it was held
+    studio.world.set_grip(loose=grip is not None)
     studio.world.set_anchor(anchor[0])
-    s.rerun = AnchorPathRerun(demo.t - demo.t[0], anchor, demo.name, studio.world.time)
+    studio.world.set_orientation_anchor(R_TOOL_DOWN if grip is None
+                                        else quat_wxyz_to_mat(grip[0]))
+    s.rerun = AnchorPathRerun(demo.t - demo.t[0], anchor, demo.name, studio.world.time, grip)
     start_recording(studio, f"{s.store.next_name()}-rerun-{demo.name}", {"rerun_of": demo.name})
 
 
