@@ -28,8 +28,12 @@ lists them (``n_phases``, ``phases``). ``trough-notch`` is the first: slide down
 Beyond the paper, ``peg-in-hole`` needs the tool to turn as well: a cylindrical peg (``tool``
 ``"peg"``) that starts tilted by up to ``max_start_tilt_deg`` about a horizontal axis goes into a
 chamfered hole of little clearance only if its orientation is compliant about the horizontal
-axes (``rotational``; ``expected_rotational_compliant_axes`` = 2). Its goal is the peg's tip, the
-centre of its flat end, on the hole's floor.
+axes (``rotational``; ``expected_rotational_compliant_axes`` = 2; ``rotational_axis``, the normal
+of their plane, +z). Its goal is the peg's tip, the centre of its flat end, on the hole's floor.
+``blade-in-slot`` needs the rotational axes themselves (docs/six_d.md): a flat blade (``"blade"``)
+that starts tilted across its slot (``start_tilt_axis`` = +x, the slot's length) goes in only if
+its wrist is compliant about that axis and stiff about the others
+(``expected_rotational_compliant_axes`` = 1, ``rotational_axis`` +x).
 
 ``crested-valley`` (:mod:`scenes.crested_valley`) is the scene where the axis count matters: its
 floor falls away both ways from a crest under the starts, so a tool free along the valley runs
@@ -286,8 +290,9 @@ PEG_TOLERANCE = 0.003
 TROUGH_NOTCH = dict(half_width=0.035, wall_angle_deg=30.0, wall_height=0.03, length=0.14,
                     mouth_x=0.03, notch_half_width=0.047, notch_wall_angle_deg=60.0,
                     notch_height=0.009, base=0.01)
-#: The blade's slot (docs/six_d.md): 0.6 mm of clearance on both sides of the 30 × 6 mm blade,
-#: 20 mm deep, its four sides chamfered at 45° out by 8 mm.
+#: The blade's slot (docs/six_d.md, scenes.fixtures.build_slot): 0.6 mm wider and longer than the
+#: 60 × 6 mm blade, 20 mm deep; above it 23° ramps rising 4 mm at both ends, a channel as narrow
+#: as the slot 8 mm higher, and a funnel chamfered at 45° by 8 mm.
 SLOT = dict(half_x=BLADE_HALF_WIDTH + 0.0003, half_y=BLADE_HALF_THICKNESS + 0.0003,
             depth=0.020, ramp_deg=23.0, ramp_h=0.004, channel_h=0.008, chamfer=0.008,
             base=0.01)
@@ -369,14 +374,16 @@ def _slot(name: str, friction: float, **_) -> SceneInfo:
     g = SLOT
     floor = FIXTURE_ORIGIN + [0, 0, g["base"]]
     rim = floor + [0, 0, g["depth"] + g["ramp_h"] + g["channel_h"] + g["chamfer"]]
-    # starts over the chamfers: 1.5-4 mm off the slot's middle along it (x, either end), within
-    # ±4 mm across it (y), 10-25 mm above the rim (invalid: 27-29 mm along it, over the flat top)
+    # starts over the funnel: 4-11 mm off the slot's middle along it (x, either end: the blade's
+    # end over a ramp), within ±3 mm across it (y), 10-25 mm above the rim (invalid: 84-90 mm
+    # along it, the blade's near end over the flat top)
     region = StartRegion(rim, np.array([0, 0, 1.0]), np.array([1.0, 0, 0]), 0.014, 0.006,
-                         "box", height=(0.01, 0.025), outside_factor=5.5)
-    return SceneInfo(name, "Blade in a slot: a 30 × 6 mm blade, 0.6 mm of clearance, tilted "
-                     "across the slot", "slot", floor, np.array([0, 0, -1.0]), 2, region, 45.0,
-                     friction, opening_center=rim, opening_radius=g["half_x"] + g["ramp_h"] / np.tan(np.deg2rad(g["ramp_deg"]))
-                     + g["chamfer"],
+                         "box", height=(0.01, 0.025), outside_factor=6.0)
+    half_length = g["half_x"] + g["ramp_h"] / np.tan(np.deg2rad(g["ramp_deg"])) + g["chamfer"]
+    return SceneInfo(name, "Blade in a slot: a 60 × 6 mm blade, a channel and ramps over a slot "
+                     "0.6 mm wider, tilted across it", "slot", floor, np.array([0, 0, -1.0]), 2,
+                     region, g["ramp_deg"], friction, opening_center=rim,
+                     opening_radius=half_length,
                      geometry=dict(g, blade_half_width=BLADE_HALF_WIDTH,
                                    blade_half_thickness=BLADE_HALF_THICKNESS),
                      tolerance=PEG_TOLERANCE, tool="blade", rotational=True,

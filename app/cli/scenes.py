@@ -46,7 +46,10 @@ def run(args: argparse.Namespace) -> int:
             print("  free along the valley, a tool runs out to "
                   + " or ".join(_fmt(p) for p in s.runout) + " m (a stop, not the goal)")
         if s.rotational:
+            axis = ("about any horizontal axis" if s.start_tilt_axis is None
+                    else f"about {_fmt(s.start_tilt_axis)}")
+            what = "axis" if s.expected_rotational_compliant_axes == 1 else "plane's normal"
             print(f"  rotational: the tool ({s.tool}) must turn; rotational compliant axes "
-                  f"{s.expected_rotational_compliant_axes}, starts tilted up to "
-                  f"{s.max_start_tilt_deg:g} deg")
+                  f"{s.expected_rotational_compliant_axes} ({what} {_fmt(s.rotational_axis)}), "
+                  f"starts tilted up to {s.max_start_tilt_deg:g} deg {axis}")
     return 0

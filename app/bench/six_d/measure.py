@@ -1,22 +1,27 @@
-"""The 6-D measurement of ``peg-in-hole`` (docs/six_d.md): teach it tilted, learn the 3-D and 6-D
-specs as a robot would, replay three wrists from the same tilted starts.
+"""The 6-D measurement (docs/six_d.md): the human-like teacher shows ``blade-in-slot`` from tilted
+starts, the specs are learned as a robot would, and the learned wrist replays beside uniform ones
+from the same tilted starts.
 
-- :func:`teach`: the scripted teacher from starts tilted up to 15° (held loosely in rotation,
-  ``comply teach --tilt-start-deg 15``);
+- :func:`teach_human`: the human-like teacher holding the tool loosely
+  (:mod:`scenes.human_peg_teacher`, ``comply teach --teacher human --tilt-start-deg 15``): tilted
+  across the slot, some demonstrations stuck or given up, as a person's;
+- :func:`discard_short`: what an operator does with the learner's ``ends`` warning (demonstrations
+  that ended short of another along d): leave those out and learn again. The learner's own
+  check, never the simulator's truth;
 - :func:`learn_part`: the direction and axis errors of both parts against the scene's truth
-  (d = -z, compliant translation and rotation both in the horizontal plane, no rotational
-  direction), over batches of 4 and for the whole set; learned as a robot would
-  (:func:`learn_robot`: t, x, f, orientation and wrist torque, force segmentation, no contact
-  flag);
-- :func:`replay_part`: from tilted starts over the hole (5-15° about random horizontal axes), the
-  same starts for every controller: the learned 6-D spec, the 3-D spec (its stiff orientation
-  hold, 60 N·m/rad, at the start's tilt) and a uniformly soft wrist (the 3-D spec's translation,
-  2 N·m/rad about every axis): how many went in, the peak contact force and the peak torque about
-  the tip (tared wrist sensor), and the tilt left at the end.
+  (d = -z, two translational compliant axes in the horizontal plane; the rotational compliant
+  axis or plane of ``SceneInfo.rotational_axis``; no rotational direction), over batches of 4
+  and for the whole set; learned as a robot would (:func:`learn_robot`: t, x, f, orientation and
+  wrist torque, force segmentation, no contact flag);
+- :func:`replay_part`: from tilted starts (5-15° about the scene's tilt axis, or about random
+  horizontal axes), the same starts for every controller of :data:`CONTROLLERS`: the learned
+  6-D spec, the 3-D spec's stiff orientation hold (60 N·m/rad) and uniformly soft wrists (the
+  translation with 2, 0.5 or 0.1 N·m/rad about every axis): how many went in (Wilson 95 %), the
+  peak contact force and torque about the tip, the tilt left.
 
 :func:`measure` is the bench's 6-D section (``results.json`` ``six_d``,
 :mod:`app.bench.six_d.section`); ``python -m app.bench.six_d`` prints the same tables and the
-further studies (:mod:`app.bench.six_d.studies`).
+studies of :mod:`app.bench.six_d.studies` (on ``peg-in-hole``, the scripted teacher).
 """
 
 from __future__ import annotations
@@ -28,7 +33,8 @@ import numpy as np
 
 from app.fanout import Engine
 
-SCENE = "peg-in-hole"
+SCENE = "blade-in-slot"  # the measurement's scene: the rotational axes matter there
+PEG = "peg-in-hole"  # the studies' scene (the learner's design decisions, scripted teacher)
 TILT_MAX_DEG = 15.0  # [deg] the teacher's starts
 REPLAY_TILT_DEG = (5.0, 15.0)  # [deg] the replays' starts
 LENGTHS_M = (0.005, 0.02, 0.135, 0.5)  # [m] ℓ of the weighted 6-D reading
@@ -36,9 +42,14 @@ C_ROTS = (3.0, 2.0, 1.5, 1.0, 0.5)  # [N·m·s/rad] the damping part
 K_SOFTS = (0.5, 2.0, 6.0)  # [N·m/rad] the soft part
 DOWN = np.array([0.0, 0.0, -1.0])
 TEACH_SEED = 14  # the script's and the bench's seed of this part
-#: Who teaches (docs/bench.md): the human-like teacher of the paper's scenes cannot start tilted.
-TEACHER = ("scripted teacher (tilted starts, a loose grip: scenes.teaching.SOFT_HOLD, soft "
-           "pivot 2 N·m/rad, firm twist 40 N·m/rad)")
+#: Who teaches the measurement (``results.json`` ``six_d.teacher``) and how (``teacher_detail``).
+TEACHER = "human"
+TEACHER_DETAIL = ("human-like teacher (scenes.human_peg_teacher: tilted starts, a grip soft "
+                  "across the tool and firm in twist, yielding toward upright, turning back a "
+                  "tip-over; aim error, hesitation, rest, some failures)")
+#: The studies' teacher (python -m app.bench.six_d, on peg-in-hole).
+STUDY_TEACHER = ("scripted teacher (tilted starts, a loose grip: scenes.teaching.SOFT_HOLD, soft "
+                 "pivot 2 N·m/rad, firm twist 40 N·m/rad)")
 
 
 @dataclass(frozen=True)
@@ -51,6 +62,7 @@ class ReplayTask6:
     baseline: str | None = None
     c_rot: float | None = None  # override the 6-D spec's rotational damping
     k_soft: float | None = None  # a uniformly soft wrist of this stiffness [N·m/rad]
+    scene: str = PEG
 
 
 def run_task(task: ReplayTask6) -> dict:
@@ -59,7 +71,7 @@ def run_task(task: ReplayTask6) -> dict:
     from scenes.replay import ReplayRun
     from scenes.world import build_world
 
-    world = build_world(SCENE)
+    world = build_world(task.scene)
     run = ReplayRun(world, task.spec, np.array(task.start), task.baseline,
                     start_rpy_deg=task.rpy)
     ctrl = None
@@ -85,27 +97,50 @@ def run_task(task: ReplayTask6) -> dict:
 
 
 def teach(n: int, seed: int, tilt_deg: float = TILT_MAX_DEG, axis_azimuth=None, grip=None):
+    """The studies' demonstrations: the scripted teacher on ``peg-in-hole``, tilted."""
     from scenes.teacher import scripted_batch
     from scenes.teaching import SOFT_HOLD
     from scenes.world import build_world
-    return scripted_batch(build_world(SCENE), n, seed=seed, tilt_start_deg=tilt_deg,
+    return scripted_batch(build_world(PEG), n, seed=seed, tilt_start_deg=tilt_deg,
                           tilt_axis_azimuth=axis_azimuth, grip=SOFT_HOLD if grip is None
                           else grip)
 
 
-def tilted_starts(n: int, seed: int) -> list[tuple[tuple, tuple]]:
-    """``n`` (start, rpy) pairs over the hole: the scene's start region, a tilt drawn in
-    :data:`REPLAY_TILT_DEG` about a horizontal axis of uniform azimuth."""
+def teach_human(n: int, seed: int, scene: str = SCENE, tilt_deg: float = TILT_MAX_DEG):
+    """The measurement's demonstrations: the human-like teacher holding the tool loosely."""
+    from scenes.teacher import scripted_batch
     from scenes.world import build_world
-    info = build_world(SCENE).scene
+    return scripted_batch(build_world(scene), n, seed=seed, teacher="human",
+                          tilt_start_deg=tilt_deg)
+
+
+def tilted_starts(n: int, seed: int, scene: str = PEG) -> list[tuple[tuple, tuple]]:
+    """``n`` (start, rpy) pairs over the opening: the scene's start region, a tilt drawn in
+    :data:`REPLAY_TILT_DEG` about the scene's ``start_tilt_axis`` (either way), or about a
+    horizontal axis of uniform azimuth."""
+    from scenes.world import build_world
+    info = build_world(scene).scene
     rng = np.random.default_rng(seed)
     out = []
     for p in info.sample_starts(rng, n):
         tilt = rng.uniform(*REPLAY_TILT_DEG)
         phi = rng.uniform(0, 2 * np.pi)
-        out.append((tuple(float(a) for a in p),
-                    (float(tilt * np.cos(phi)), float(tilt * np.sin(phi)), 0.0)))
+        axis = np.array([np.cos(phi), np.sin(phi), 0.0])
+        if info.start_tilt_axis is not None:
+            axis = np.asarray(info.start_tilt_axis, dtype=float) * (1 if phi < np.pi else -1)
+        out.append((tuple(float(a) for a in p), tuple(float(a) for a in tilt * axis)))
     return out
+
+
+def discard_short(demos) -> tuple[list, list[str]]:
+    """The demonstrations an operator keeps after the learner's ``ends`` warning (those that
+    ended short of another along d: :func:`learner.checks.ends_apart`, read from the 3-D spec's
+    warnings, which it names), and the names left out."""
+    warning = [w for w in learn_robot(demos, 3).warnings if w.startswith("ends: ")]
+    if not warning:
+        return list(demos), []
+    names = warning[0][len("ends: "):].split(" ended ")[0].split(", ")
+    return [d for d in demos if d.name not in names], names
 
 
 def _stats(values) -> str:
@@ -128,8 +163,22 @@ def learn_robot(demos, dof: int):
     return learn([robot_view_6d(d) for d in demos], dof=dof, segmentation=FORCE_SEGMENTATION)
 
 
-def _learn_row(batch) -> dict:
-    """One set's 6-D spec scored against the truth (errors [deg], axis counts, θ_r)."""
+def rotational_error_deg(axes: np.ndarray, info) -> float | None:
+    """The learned rotational compliant axes (n, 3) against the scene's truth [deg]: the axis'
+    error for one axis, the plane's for two (``SceneInfo.rotational_axis``: the axis, or the
+    plane's normal); None when the count differs from the truth's."""
+    from learner.evaluation import plane_error_deg
+
+    truth = np.asarray(info.rotational_axis, dtype=float)
+    if len(axes) != info.expected_rotational_compliant_axes:
+        return None
+    if len(axes) == 1:
+        return float(np.degrees(np.arccos(min(1.0, abs(float(axes[0] @ truth))))))
+    return float(plane_error_deg(axes, truth))
+
+
+def _learn_row(batch, info) -> dict:
+    """One set's 6-D spec scored against ``info``'s truth (errors [deg], axis counts, θ_r)."""
     from learner.evaluation import direction_error_deg, plane_error_deg
 
     s = learn_robot(batch, 6)
@@ -139,18 +188,25 @@ def _learn_row(batch) -> dict:
             else None, "n_rot": r.n_compliant_axes,
             "plane_rot": plane_error_deg(r.compliant_axes, -DOWN)
             if r.n_compliant_axes == 2 else None,
+            "rot_error": rotational_error_deg(r.compliant_axes, info),
             "theta_rot": float(r.theta), "d_rot": r.direction is None,
             "applied": int(sum(r.torque_applied))}
 
 
-def learn_part(demos, seed: int = TEACH_SEED) -> dict:
-    """Errors of both parts against the truth, over batches of 4 (means with bootstrap 95 %
-    intervals, axis counts with Wilson intervals) and for all demonstrations together."""
+def learn_part(demos, seed: int = TEACH_SEED, scene: str = PEG) -> dict:
+    """Errors of both parts against ``scene``'s truth, over batches of 4 (means with bootstrap
+    95 % intervals, axis counts with Wilson intervals) and for all demonstrations together.
+    ``rotational_axes_right``: batches with the scene's count of rotational compliant axes,
+    ``rotational_axis_error_deg`` their error (axis or plane); ``rotational_two_axes`` and
+    ``rotational_plane_error_deg`` as before (batches with two, the plane's error from the
+    horizontal)."""
     from learner.evaluation import make_batches
+    from scenes.registry import scene_info
 
     from ..stats import rate, summary
 
-    rows = [_learn_row(b) for b in make_batches(demos, 4)]
+    info = scene_info(scene)
+    rows = [_learn_row(b, info) for b in make_batches(demos, 4)]
     n = len(rows)
     batches = {
         "n": n,
@@ -159,16 +215,31 @@ def learn_part(demos, seed: int = TEACH_SEED) -> dict:
         "plane_error_deg": summary([r["plane"] for r in rows], (seed, 62)),
         "rotational_two_axes": rate(sum(r["n_rot"] == 2 for r in rows), n),
         "rotational_plane_error_deg": summary([r["plane_rot"] for r in rows], (seed, 63)),
+        "rotational_axes_right": rate(sum(r["rot_error"] is not None for r in rows), n),
+        "rotational_axis_error_deg": summary([r["rot_error"] for r in rows], (seed, 64)),
         "theta_r": sorted(r["theta_rot"] for r in rows),
         "no_rotational_direction": sum(r["d_rot"] for r in rows),
         "rows": rows}
-    return {"batch_size": 4, "batches": batches, "all": dict(_learn_row(demos), n_demos=len(demos))}
+    return {"batch_size": 4, "batches": batches,
+            "expected_rotational_compliant_axes": info.expected_rotational_compliant_axes,
+            "all": dict(_learn_row(demos, info), n_demos=len(demos))}
 
 
-#: The replay part's controllers: key in results.json, label, which spec, baseline.
-CONTROLLERS = (("learned_6d", "learned 6-D spec", "6d", None),
-               ("3d_stiff_wrist", "3-D spec, stiff wrist (60 N·m/rad)", "3d", None),
-               ("soft_wrist", "3-D spec, uniformly soft wrist (2 N·m/rad)", "3d", "soft-wrist"))
+#: The replay part's controllers: key in results.json, label, which spec, baseline, and the
+#: stiffness of a uniformly soft wrist [N·m/rad] (its translation the 3-D spec's).
+CONTROLLERS = (("learned_6d", "learned 6-D spec", "6d", None, None),
+               ("3d_stiff_wrist", "3-D spec, stiff wrist (60 N·m/rad)", "3d", None, None),
+               ("soft_wrist", "3-D spec, uniformly soft wrist (2 N·m/rad)", "3d", "soft-wrist",
+                None),
+               ("soft_wrist_0_5", "3-D spec, uniformly soft wrist (0.5 N·m/rad)", "3d", None,
+                0.5),
+               ("soft_wrist_0_1", "3-D spec, uniformly soft wrist (0.1 N·m/rad)", "3d", None,
+                0.1))
+#: The summary keys of ``results.json`` ``six_d`` (issue 24): each the went-in rate of one
+#: controller (``success_rate``, ``success``, ``n``, ``ci95`` Wilson 95 %, ``label``).
+SUMMARY_KEYS = {"learned": "learned_6d", "stiff_wrist": "3d_stiff_wrist",
+                "soft_wrist_2": "soft_wrist", "soft_wrist_0_5": "soft_wrist_0_5",
+                "soft_wrist_0_1": "soft_wrist_0_1"}
 
 
 def _replay_summary(rs: list[dict]) -> dict:
@@ -188,34 +259,45 @@ def _replay_summary(rs: list[dict]) -> dict:
             "wall_s": float(sum(r["wall"] for r in rs)), "starts": rs}
 
 
-def replay_part(spec3, spec6, starts, engine: Engine) -> dict:
-    """Every controller of :data:`CONTROLLERS` from the same tilted ``starts``: went-in count
-    (Wilson 95 %), tip to goal, peak contact force and torque about the tip, tilt left."""
+def replay_part(spec3, spec6, starts, engine: Engine, scene: str = PEG,
+                controllers=CONTROLLERS) -> dict:
+    """Every controller of ``controllers`` from the same tilted ``starts`` on ``scene``:
+    went-in count (Wilson 95 %), tip to goal, peak contact force and torque about the tip,
+    tilt left."""
     specs = {"3d": spec3, "6d": spec6}
-    tasks = [ReplayTask6(specs[which], p, rpy, base) for _, _, which, base in CONTROLLERS
-             for p, rpy in starts]
+    tasks = [ReplayTask6(specs[which], p, rpy, base, None, k, scene)
+             for _, _, which, base, k in controllers for p, rpy in starts]
     results = engine.map(run_task, tasks, "6-D replays", quiet=True)
     out = {}
-    for i, (key, label, _, _) in enumerate(CONTROLLERS):
+    for i, (key, label, *_) in enumerate(controllers):
         out[key] = dict(_replay_summary(results[i * len(starts):(i + 1) * len(starts)]),
                         label=label)
     return out
 
 
-def measure(n: int, n_starts: int, seed: int, engine: Engine) -> dict:
-    """The bench's 6-D section (``results.json`` ``six_d``): teach ``n`` tilted demonstrations,
-    learn the 3-D and 6-D specs from all of them, score the learn part, replay every controller
-    from ``n_starts`` tilted starts."""
-    demos = teach(n, seed)
-    spec3, spec6 = learn_robot(demos, 3), learn_robot(demos, 6)
-    starts = tilted_starts(n_starts, seed + 1)
-    return dict(header(demos, seed, len(starts)), learn=learn_part(demos, seed),
-                controllers=replay_part(spec3, spec6, starts, engine))
+def measure(n: int, n_starts: int, seed: int, engine: Engine, scene: str = SCENE) -> dict:
+    """The bench's 6-D section (``results.json`` ``six_d``): the human-like teacher shows ``n``
+    tilted demonstrations of ``scene``, those the learner's ends check names are left out
+    (:func:`discard_short`), the 3-D and 6-D specs are learned from the rest, the learn part
+    scored, every controller replayed from ``n_starts`` tilted starts; the summary keys of
+    :data:`SUMMARY_KEYS` beside the tables' ``controllers``."""
+    demos = teach_human(n, seed, scene)
+    kept, discarded = discard_short(demos)
+    spec3, spec6 = learn_robot(kept, 3), learn_robot(kept, 6)
+    starts = tilted_starts(n_starts, seed + 1, scene)
+    controllers = replay_part(spec3, spec6, starts, engine, scene)
+    out = dict(header(demos, seed, len(starts), scene), discarded=discarded, n_kept=len(kept),
+               learn=learn_part(kept, seed, scene), controllers=controllers)
+    for key, ctrl in SUMMARY_KEYS.items():
+        out[key] = dict(controllers[ctrl]["went_in"], label=controllers[ctrl]["label"])
+    return out
 
 
-def header(demos, seed: int, n_starts: int) -> dict:
+def header(demos, seed: int, n_starts: int, scene: str = SCENE,
+           teacher: str = TEACHER) -> dict:
     """What the section's tables say about its setup (``results.json`` ``six_d``)."""
-    return {"scene": SCENE, "seed": seed, "n_demos": len(demos), "teacher": TEACHER,
+    return {"scene": scene, "seed": seed, "n_demos": len(demos), "teacher": teacher,
+            "teacher_detail": TEACHER_DETAIL if teacher == TEACHER else STUDY_TEACHER,
             "teacher_tilt_max_deg": TILT_MAX_DEG,
             "reached_bottom": sum(bool(d.meta["reached_goal"]) for d in demos),
             "n_starts": n_starts, "replay_tilt_deg": list(REPLAY_TILT_DEG)}

@@ -1,6 +1,7 @@
-"""The bench's 6-D section (issue 14): peg-in-hole taught tilted, learned with ``dof=6``, three
-wrists replayed from the same tilted starts (``results.json`` ``six_d``,
-:func:`app.bench.six_d.measure.measure`). ``python -m app.bench.six_d`` draws the same two tables.
+"""The bench's 6-D section (issues 14, 24): ``blade-in-slot`` taught tilted by the human-like
+teacher, learned with ``dof=6``, the learned wrist and uniform ones replayed from the same tilted
+starts (``results.json`` ``six_d``, :func:`app.bench.six_d.measure.measure`).
+``python -m app.bench.six_d`` draws the same two tables and the seeds' table.
 """
 
 from __future__ import annotations
@@ -17,8 +18,10 @@ from .measure import measure
 
 
 class SixDPart(TypedDict):
-    #: header (scene, seed, n_demos, teacher, ...), "learn": learn_part, "controllers":
-    #: {learned_6d|3d_stiff_wrist|soft_wrist: replay summary}
+    #: header (scene, seed, n_demos, teacher "human", ...), "discarded", "learn": learn_part,
+    #: "controllers": {learned_6d|3d_stiff_wrist|soft_wrist|soft_wrist_0_5|soft_wrist_0_1:
+    #: replay summary}, and the went-in rates "learned", "stiff_wrist", "soft_wrist_2",
+    #: "soft_wrist_0_5", "soft_wrist_0_1" ({success_rate, success, n, ci95, label})
     six_d: dict
 
 
@@ -36,31 +39,45 @@ def _theta_cell(values) -> str:
         math.inf if v is None else v for v in values))
 
 
+def _axes_word(n: int) -> str:
+    return "the axis" if n == 1 else "the plane"
+
+
 def learn_rows(res) -> Table:
     sd = res["six_d"]
     lp = sd["learn"]
     b, a = lp["batches"], lp["all"]
+    n_rot = lp.get("expected_rotational_compliant_axes", 2)
+    right = b.get("rotational_axes_right", b["rotational_two_axes"])
+    err = b.get("rotational_axis_error_deg", b["rotational_plane_error_deg"])
     rows = [[f"batches of {lp['batch_size']} ({b['n']})",
              cells.mean_sd_ci(b["direction_error_deg"]),
              "2 in " + cells.rate(b["translational_two_axes"]),
              cells.mean_sd_ci(b["plane_error_deg"]),
-             "2 in " + cells.rate(b["rotational_two_axes"]),
-             cells.mean_sd_ci(b["rotational_plane_error_deg"]),
+             f"{n_rot} in " + cells.rate(right), cells.mean_sd_ci(err),
              _theta_cell(b["theta_r"]), f"none in {b['no_rotational_direction']}/{b['n']}"],
             [f"all {a['n_demos']}", cells.num(a["d"]), str(a["n"]), cells.num(a["plane"]),
-             str(a["n_rot"]), cells.num(a["plane_rot"]), _theta_cell([a["theta_rot"]]),
+             str(a["n_rot"]), cells.num(a.get("rot_error", a["plane_rot"])),
+             _theta_cell([a["theta_rot"]]),
              "none" if a["d_rot"] else "one (wrong: the task has none)"]]
-    note = (f"Scene {sd['scene']}: {sd['n_demos']} demonstrations by the {sd['teacher']}, "
-            f"starts tilted up to {sd['teacher_tilt_max_deg']:g}° (seed {sd['seed']}; "
-            f"{sd['reached_bottom']} reached the bottom), learned with `dof=6` from force, "
-            "torque, position and orientation (force segmentation). Truth: d = -z, translational "
-            "and rotational compliant axes both the horizontal plane, no rotational direction. "
-            "Errors mean ± std [bootstrap 95 %] over the batches, axis counts k/n [Wilson 95 %]; "
-            f"θ_r the rotational θ of each batch (two rotational axes below the threshold "
+    left = sd.get("discarded")
+    kept = ("" if left is None else
+            f" The learner's ends check named {len(left)} that ended short of the others "
+            f"({', '.join(left) or 'none'}); left out, as its warning says, before learning.")
+    note = (f"Scene {sd['scene']}: {sd['n_demos']} demonstrations by the "
+            f"{sd.get('teacher_detail', sd['teacher'])}, starts tilted up to "
+            f"{sd['teacher_tilt_max_deg']:g}° (seed {sd['seed']}; {sd['reached_bottom']} "
+            f"reached the bottom).{kept} Learned with `dof=6` from force, torque, position "
+            "and orientation (force segmentation). Truth: d = -z, two translational compliant "
+            f"axes in the horizontal plane, {n_rot} rotational compliant "
+            f"{'axis' if n_rot == 1 else 'axes'}, no rotational direction. Errors mean ± std "
+            "[bootstrap 95 %] over the batches (the rotational error: of "
+            f"{_axes_word(n_rot)}, batches with {n_rot}), axis counts k/n [Wilson 95 %]; θ_r "
+            f"the rotational θ of each batch (one rotational axis above the threshold "
             f"{DEFAULT_ROTATIONAL_THETA_THRESHOLD:g}).")
-    return Table("6-D, peg-in-hole: what the learner found (issue 14)",
+    return Table(f"6-D, {sd['scene']}: what the learner found (issues 14, 24)",
                  ["set", "error of d [deg]", "translational axes", "plane error [deg]",
-                  "rotational axes", "rotational plane error [deg]", "θ_r",
+                  "rotational axes", "rotational axis or plane error [deg]", "θ_r",
                   "rotational direction"], rows, note)
 
 
@@ -76,18 +93,42 @@ def replay_rows(res) -> Table:
                      "–" if not tl else f"{tl['mean']:.1f} ± {tl['std']:.1f}",
                      f"{c['simulated_s']:.0f} / {c['wall_s']:.0f}"])
     lo, hi = sd["replay_tilt_deg"]
-    note = (f"The 3-D and 6-D specs learned from all {sd['n_demos']} demonstrations, replayed "
-            f"from {sd['n_starts']} starts over the hole tilted {lo:g}-{hi:g}° about random "
-            "horizontal axes, the same starts for every controller. *went in*: the peg's tip "
-            "within 3 mm of the hole's floor centre, k/n (rate [Wilson 95 %]); peak contact "
-            "force and peak torque about the tip (tared wrist sensor) mean (max) over the "
-            "starts; tilt left at the end mean ± std. *3-D spec, stiff wrist*: the 3-D spec's "
-            "orientation hold at the start's tilt; *uniformly soft wrist*: its translation with "
-            "2 N·m/rad about every axis. Wall time on a shared machine.")
-    return Table("6-D, peg-in-hole: tilted starts, three wrists (issue 14)",
+    n_from = sd.get("n_kept", sd["n_demos"])
+    about = ("about the slot's length (either way)" if sd["scene"] == "blade-in-slot"
+             else "about random horizontal axes")
+    note = (f"The 3-D and 6-D specs learned from {n_from} demonstrations, replayed from "
+            f"{sd['n_starts']} starts over the opening tilted {lo:g}-{hi:g}° {about}, the same "
+            "starts for every controller. *went in*: the tool's tip within 3 mm of the floor's "
+            "centre, k/n (rate [Wilson 95 %]); peak contact force and peak torque about the tip "
+            "(tared wrist sensor) mean (max) over the starts; tilt left at the end mean ± std. "
+            "*3-D spec, stiff wrist*: the 3-D spec's orientation hold (60 N·m/rad) at the "
+            "start's tilt; *uniformly soft wrist*: the 3-D spec's translation with the same "
+            "rotational stiffness about every axis. Wall time on a shared machine.")
+    return Table(f"6-D, {sd['scene']}: tilted starts, the learned wrist and uniform ones "
+                 "(issues 14, 24)",
                  ["controller", "went in", "tip to goal at the end [mm]",
                   "peak contact force [N]", "peak torque about the tip [N·m]", "tilt left [deg]",
                   "simulated / wall [s]"], rows, note)
+
+
+def seeds_rows(runs: dict) -> Table:
+    """The measurement for several seeds (``python -m app.bench.six_d --only seeds``): ``runs``
+    maps each seed to its ``six_d`` part."""
+    from .measure import SUMMARY_KEYS
+
+    rows = []
+    for seed, sd in runs.items():
+        a = sd["learn"]["all"]
+        rows.append([str(seed), f"{sd['reached_bottom']}/{sd['n_demos']}",
+                     str(len(sd["discarded"])), str(a["n"]), str(a["n_rot"]),
+                     cells.num(a["d"])] + [cells.rate(sd[k]) for k in SUMMARY_KEYS])
+    some = next(iter(runs.values()))
+    note = (f"{some['scene']}, {some['n_demos']} demonstrations by the human-like teacher per "
+            f"seed, {some['n_starts']} tilted replay starts (seed + 1); the columns as in the "
+            "two tables above, for the spec learned from the demonstrations kept.")
+    return Table(f"6-D, {some['scene']}: over seeds", ["seed", "reached the bottom",
+                 "left out", "translational axes", "rotational axes", "error of d [deg]"]
+                 + [sd_label for sd_label in SUMMARY_KEYS], rows, note)
 
 
 def _replay_table(res) -> Table | None:
@@ -99,17 +140,18 @@ def headline(res) -> list[Row]:
     if not sd or "controllers" not in sd:
         return []
     c, b = sd["controllers"], sd["learn"]["batches"]
-    return [[f"6-D peg-in-hole, {sd['n_starts']} starts tilted "
+    keys = ("learned_6d", "soft_wrist_0_5", "soft_wrist_0_1", "3d_stiff_wrist")
+    right = b.get("rotational_axes_right", b["rotational_two_axes"])
+    err = b.get("rotational_axis_error_deg", b["rotational_plane_error_deg"])
+    return [[f"6-D {sd['scene']}, {sd['teacher']} teacher, {sd['n_starts']} starts tilted "
              f"{sd['replay_tilt_deg'][0]:g}-{sd['replay_tilt_deg'][1]:g}°, went in: "
-             "learned 6-D / 3-D stiff wrist / uniformly soft wrist",
-             " / ".join(cells.rate(c[k]["went_in"]) for k in
-                        ("learned_6d", "3d_stiff_wrist", "soft_wrist") if k in c),
+             "learned 6-D / uniformly soft 0.5 / 0.1 N·m/rad / 3-D stiff wrist",
+             " / ".join(cells.rate(c[k]["went_in"]) for k in keys if k in c),
              "not in the paper (rotation is its future work)"],
-            ["6-D learn, batches of 4: error of d / rotational plane error [deg]; "
-             "2 rotational axes",
-             f"{cells.mean_ci(b['direction_error_deg'])} / "
-             f"{cells.mean_ci(b['rotational_plane_error_deg'])}; "
-             f"{b['rotational_two_axes']['success']}/{b['n']}", ""]]
+            ["6-D learn, batches of 4: error of d / rotational axis error [deg]; "
+             "rotational axes right",
+             f"{cells.mean_ci(b['direction_error_deg'])} / {cells.mean_ci(err)}; "
+             f"{right['success']}/{b['n']}", ""]]
 
 
 SECTION = Section("six_d", run, (learn_rows, _replay_table), headline)

@@ -19,8 +19,9 @@
   hole (both in contact, pushing; raw ``mj_step``, interleaved) and the wall time of a 6-D
   replay against its simulated time.
 
-``theta``, ``torque``, ``grip`` and ``weighted`` learn with the recorded contact flag, as measured
-for docs/six_d.md.
+All of them on ``peg-in-hole``, taught by the scripted teacher (the learner's design decisions,
+made on a kind teacher), and learned as a robot would (:func:`~app.bench.six_d.measure.
+learn_robot`: force segmentation, no contact flag).
 """
 
 from __future__ import annotations
@@ -31,19 +32,18 @@ import numpy as np
 
 from app.fanout import Engine
 
-from .measure import (C_ROTS, DOWN, K_SOFTS, LENGTHS_M, SCENE, ReplayTask6, _stats, _thetas,
-                      run_task, teach)
+from .measure import (C_ROTS, DOWN, K_SOFTS, LENGTHS_M, PEG, ReplayTask6, _stats, _thetas,
+                      learn_robot, run_task, teach)
 
 
 def theta_part(n: int, seed: int) -> dict:
-    from learner import learn
     from learner.calibration import calibrate_threshold
     from learner.evaluation import make_batches
 
     one = teach(n, seed + 100, axis_azimuth=0.0)  # tilted about ±x only
     two = teach(n, seed + 200)
-    th_one = [learn(b, dof=6).rotational.theta for b in make_batches(one, 4)]
-    th_two = [learn(b, dof=6).rotational.theta for b in make_batches(two, 4)]
+    th_one = [learn_robot(b, 6).rotational.theta for b in make_batches(one, 4)]
+    th_two = [learn_robot(b, 6).rotational.theta for b in make_batches(two, 4)]
     cal = calibrate_threshold(th_one, th_two)
     print(f"- tilted about one axis (x): θ_r = {_thetas(th_one)}")
     print(f"- tilted about random horizontal axes: θ_r = {_thetas(th_two)}")
@@ -57,12 +57,14 @@ def torque_part(tilted, upright) -> None:
     from learner.single import demo_features
     from learner.spec6 import rotational_means
 
+    from ..demos import FORCE_SEGMENTATION, robot_view_6d
+
     print("| starts | mean |τ̄| about the tip [N·m] | angle(ω̄, τ̄) [deg] | turned [deg] |")
     print("|---|---|---|---|")
     for name, demos in (("tilted up to 15°", tilted), ("upright", upright)):
         sizes, angles, turns = [], [], []
-        for d in demos:
-            ft = demo_features(d)
+        for d in map(robot_view_6d, demos):
+            ft = demo_features(d, FORCE_SEGMENTATION)
             w, t, moving = rotational_means(d, ft)
             sizes.append(np.linalg.norm(t))
             turns.append(np.degrees(np.linalg.norm(w) * moving))
@@ -74,7 +76,6 @@ def torque_part(tilted, upright) -> None:
 
 
 def grip_part(demos, n: int, seed: int) -> None:
-    from learner import learn
     from learner.evaluation import make_batches, plane_error_deg
     from learner.rotation import quat_to_matrix, rotation_vector
     from scenes.frames import R_TOOL_DOWN
@@ -86,13 +87,13 @@ def grip_part(demos, n: int, seed: int) -> None:
     print("|---|---|---|---|---|")
     for name, ds in (("soft pivot, firm twist (SOFT_HOLD)", demos),
                      ("soft about every axis", teach(n, seed, grip=loose))):
-        w_c = learn(ds, dof=6).rotational.omega_c
+        w_c = learn_robot(ds, 6).rotational.omega_c
         share = np.sqrt(np.mean(w_c[:, 2] ** 2 / np.maximum(np.sum(w_c ** 2, axis=1), 1e-12)))
         twist = [abs(np.degrees(rotation_vector(quat_to_matrix(d.channels["quat_tool"][-1])
                                                 @ R_TOOL_DOWN.T)[2])) for d in ds]
         planes = []
         for b in make_batches(ds, 4):
-            r = learn(b, dof=6).rotational
+            r = learn_robot(b, 6).rotational
             if r.n_compliant_axes == 2:
                 planes.append(plane_error_deg(r.compliant_axes, -DOWN))
         print(f"| {name} | {share:.2f} | {_stats(twist)} | {_stats(planes)} "
@@ -101,8 +102,10 @@ def grip_part(demos, n: int, seed: int) -> None:
 
 
 def weighted_part(demos) -> None:
-    from learner import learn
     from learner.evaluation import make_batches
+    from learner.single import demo_features
+
+    from ..demos import FORCE_SEGMENTATION, robot_view_6d
     from learner.twist6 import compliant_subspace, rotation_share, subspace_angles_deg
 
     truth = np.zeros((6, 4))
@@ -110,7 +113,7 @@ def weighted_part(demos) -> None:
     batches = make_batches(demos, 4)
     sep = []
     for b in batches:
-        s = learn(b, dof=6)
+        s = learn_robot(b, 6)
         S = np.zeros((6, 4))
         S[:3, :2] = s.rotation[:, :2]
         S[3:, 2:] = s.rotational.rotation[:, :2]
@@ -122,7 +125,9 @@ def weighted_part(demos) -> None:
     for ell in LENGTHS_M:
         ang, shares = [], []
         for b in batches:
-            S = compliant_subspace(b, ell)
+            views = [robot_view_6d(d) for d in b]
+            S = compliant_subspace(views, ell, features=[demo_features(v, FORCE_SEGMENTATION)
+                                                         for v in views])
             ang.append(subspace_angles_deg(S, truth).max())
             shares.append(np.sort(rotation_share(S)))
         share = np.mean(shares, axis=0)
@@ -173,7 +178,7 @@ def cost_part(spec6, repeats: int) -> None:
         mujoco.mj_getState(world.model, sim.data, state, mujoco.mjtState.mjSTATE_PHYSICS)
         return sim, state
 
-    sims = {"peg in the hole (peg-in-hole)": pushing(SCENE),
+    sims = {"peg in the hole (peg-in-hole)": pushing(PEG),
             "ball tip in the hole (chamfered-hole)": pushing("chamfered-hole"),
             "ball tip in the funnel (funnel)": pushing("funnel")}
     best: dict[str, list[float]] = {k: [] for k in sims}
@@ -194,7 +199,7 @@ def cost_part(spec6, repeats: int) -> None:
     import pinocchio as pin
 
     from scenes.robot import JOINT_DAMPING
-    world = build_world(SCENE)
+    world = build_world(PEG)
     start = world.scene.opening_center + [0.002, 0.001, 0.02]
     kin = Simulator(world).kin
     q = kin.solve_ik(start)
