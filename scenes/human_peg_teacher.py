@@ -103,7 +103,7 @@ def draw_grip(rng: np.random.Generator, info, tilt_start_deg: float,
     return plan, R
 
 
-def _straighten(R: np.ndarray, angle: float) -> np.ndarray:
+def straighten(R: np.ndarray, angle: float) -> np.ndarray:
     """``R`` (3, 3) turned by ``angle`` [rad] (at most its tilt) toward upright, about the
     horizontal axis its tool axis tilts about (a swing: no twist)."""
     a = R[:, 2]
@@ -161,13 +161,13 @@ class LooseGrip:
             self.turning = bool(turned > TURNING_RAD_S * dt)
         self.R_tool_last = R_tool
         if phase == "approach":
-            self.R_hand = _straighten(self.R_hand, np.deg2rad(self.plan.recover_deg_s) * dt)
+            self.R_hand = straighten(self.R_hand, np.deg2rad(self.plan.recover_deg_s) * dt)
         elif phase in LET_GO:
             self.R_hand = follow_orientation(self.R_hand, R_tool, dt)
         else:  # pressing or resting: yield toward upright, turn back a tip-over
             lag = tilt_from_upright(self.R_hand) - tilt_from_upright(R_tool)
             if lag > 0:
-                self.R_hand = _straighten(self.R_hand, lag * min(1.0, dt / self.plan.yield_tau_s))
+                self.R_hand = straighten(self.R_hand, lag * min(1.0, dt / self.plan.yield_tau_s))
             else:
                 self.R_hand = _turn_back(self.R_hand, R_tool, dt / self.plan.correct_tau_s)
         p = self.params
@@ -209,4 +209,4 @@ def human_peg_demonstration(world: World, rng: np.random.Generator, noise_deg: f
 
 
 __all__ = ["GripParams", "GripPlan", "LooseGrip", "draw_grip", "human_peg_demonstration",
-           "tilt_from_upright"]
+           "straighten", "tilt_from_upright"]

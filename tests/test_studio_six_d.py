@@ -42,9 +42,9 @@ def funnel(tmp_path):
     s.stop()
 
 
-def drag_event(phase: str = "update"):
+def drag_event(phase: str = "update", target=None):
     """What a gizmo drag from Python gives the callback (no client: a script)."""
-    return SimpleNamespace(client=None, client_id=None, phase=phase)
+    return SimpleNamespace(client=None, client_id=None, phase=phase, target=target)
 
 
 # ---- the frames ------------------------------------------------------------------------------
@@ -62,38 +62,44 @@ def test_the_gizmo_at_rest_asks_for_the_tool_pointing_down_and_turns_it_as_it_tu
 # ---- the guiding mode: rotation on or off ----------------------------------------------------
 def test_the_paper_scenes_guide_translation_only_and_peg_in_hole_with_rotation(funnel, peg):
     assert not funnel.state.guiding.rotation
-    assert funnel.hand.gizmo.disable_rotations and funnel.start_gizmo.disable_rotations
+    assert not funnel.hand.rings.visible and funnel.start_gizmo.disable_rotations
     assert funnel.gui.teach.rotation.value == TRANSLATION_ONLY
     assert funnel.state.learn_settings.dof == 3 and funnel.gui.learn.dof.value == "3"
     assert funnel.world.spring.params != SOFT_HOLD  # the firm hold, as before
     assert peg.state.guiding.rotation
-    assert not peg.hand.gizmo.disable_rotations and not peg.start_gizmo.disable_rotations
+    assert peg.hand.rings.visible and not peg.start_gizmo.disable_rotations
+    assert peg.hand.gizmo.disable_rotations  # the arrows never turn: the push stays down
     assert peg.gui.teach.rotation.value == WITH_ROTATION
     assert peg.state.learn_settings.dof == 6 and peg.gui.learn.dof.value == "6"
     assert peg.world.spring.params == SOFT_HOLD  # held loosely: the chamfer can turn it
-    assert tuple(peg.hand.gizmo.active_axes) == (True, True, True)  # the rings need them
+    assert tuple(peg.hand.rings.active_axes) == (True, True, True)  # the rings need them
+    from app.studio.hand import HAND_GIZMO_SCALE, RINGS_LINE_WIDTH
+    assert peg.hand.rings.scale > HAND_GIZMO_SCALE  # the arcs lie beyond the arrows
+    assert peg.hand.rings.line_width >= 2 * peg.hand.gizmo.line_width == 2 * 2.5
+    assert RINGS_LINE_WIDTH == peg.hand.rings.line_width
 
 
 def test_the_guide_intent_switches_the_rotation_rings_on_and_off(funnel):
     teach = funnel.gui.teach
     teach.rotation.value = WITH_ROTATION  # the dropdown: a GUIDE intent
     drive(funnel, lambda: funnel.state.guiding.rotation)
-    assert not funnel.hand.gizmo.disable_rotations
+    assert funnel.hand.rings.visible
     assert funnel.world.loose_grip
-    teach.guiding.value = "vertical only"  # the set still holds, with every handle shown
+    teach.guiding.value = "vertical only"  # the set holds; the rings stay, a gizmo of their own
     drive(funnel, lambda: funnel.state.guiding.mode == "vertical only")
-    assert funnel.state.guiding.rotation
-    assert tuple(funnel.hand.gizmo.active_axes) == (True, True, True)
+    assert funnel.state.guiding.rotation and funnel.hand.rings.visible
+    assert tuple(funnel.hand.gizmo.active_axes) == (False, False, True)
     # turned, then back to translation only: the tool is brought back pointing down
     tilted = rotation_about([1.0, 0, 0], np.radians(8.0)) @ R_TOOL_DOWN
-    funnel.hand.gizmo.wxyz = gizmo_wxyz_from_tool(tilted)
-    funnel.hand._on_update(drag_event())
+    funnel.hand.rings.wxyz = gizmo_wxyz_from_tool(tilted)
+    funnel.hand._on_update(drag_event(target=funnel.hand.rings))
     run_for(funnel, 0.05)
     teach.rotation.value = TRANSLATION_ONLY
     drive(funnel, lambda: not funnel.state.guiding.rotation)
-    assert funnel.hand.gizmo.disable_rotations
+    assert not funnel.hand.rings.visible
     assert not funnel.world.loose_grip
     np.testing.assert_allclose(funnel.world.orientation_anchor(), R_TOOL_DOWN, atol=1e-12)
+    np.testing.assert_allclose(funnel.hand.rings.wxyz, GIZMO_WXYZ, atol=1e-12)
     np.testing.assert_allclose(funnel.hand.gizmo.wxyz, GIZMO_WXYZ, atol=1e-12)
     assert tuple(funnel.hand.gizmo.active_axes) == (False, False, True)  # vertical only again
 
@@ -103,8 +109,9 @@ def test_turning_the_rings_moves_the_springs_orientation_anchor_and_the_peg_foll
     R0 = peg.world.tool_rotation()
     turn = rotation_about([1.0, 0.0, 0.0], np.radians(10.0))
     wanted = turn @ R0
-    peg.hand.gizmo.wxyz = gizmo_wxyz_from_tool(wanted)  # what the browser does in a drag
-    peg.hand._on_update(drag_event("start"))
+    peg.hand.rings.wxyz = gizmo_wxyz_from_tool(wanted)  # what the browser does in a drag
+    peg.hand._on_update(drag_event("start", peg.hand.rings))
+    peg.hand._on_update(drag_event("end", peg.hand.rings))
     peg.tick(1 / 60)
     np.testing.assert_allclose(peg.world.orientation_anchor(), wanted, atol=1e-9)
     run_for(peg, 0.02)
@@ -221,3 +228,78 @@ def test_a_replay_from_a_tilted_start_on_peg_in_hole_runs_with_that_rpy(peg):
     three = peg.state.outcomes[-1]
     assert "3-D spec: the orientation held stiffly" in three.message
     assert not three.success, three.message
+
+
+# ---- issue 25 item 6 and issue 24: the Teach tab on a rotational scene, the typed tilt, the
+# hand that yields toward upright, and Re-run anchor path with the recorded orientation ------
+def test_a_rotational_scene_has_its_own_teach_text_and_a_typed_tilt(peg, funnel):
+    from app.studio.tabs.teach import STEPS, STEPS_ROTATION
+    peg.refresh_panels()
+    teach = peg.gui.teach
+    assert teach.steps.content == STEPS_ROTATION and "rings" in STEPS_ROTATION
+    assert teach.tilt.visible and funnel.gui.teach.steps.content == STEPS
+    assert not funnel.gui.teach.tilt.visible
+    from app.studio.intents import Tilt
+    peg.submit(Intent(Kind.TILT, Tilt(8.0, -4.0)))
+    run_for(peg, 0.02)
+    want = tool_rotation_from_rpy((8.0, -4.0, 0.0))
+    np.testing.assert_allclose(peg.world.orientation_anchor(), want, atol=1e-9)
+    np.testing.assert_allclose(tool_rotation_from_gizmo(peg.hand.rings.wxyz), want, atol=1e-9)
+    np.testing.assert_allclose(peg.hand.gizmo.wxyz, GIZMO_WXYZ, atol=1e-12)  # the push: down
+    assert tuple(teach.tilt.value) == (8.0, -4.0)
+    below = peg.hand.gizmo.position - np.array([0.0, 0.0, 0.02])
+    peg.hand.gizmo.position = below  # the arrows dragged down in a tab: the rings follow
+    peg.hand._on_update(drag_event("update", peg.hand.gizmo))
+    run_for(peg, 0.02)
+    np.testing.assert_allclose(peg.hand.rings.position, below, atol=1e-9)
+    assert peg.hand.gizmo.disable_sliders  # no plane squares over the tool's tip
+    n = len(peg.state.notifications)
+    peg.submit(Intent(Kind.TILT, Tilt(80.0, 0.0)))  # beyond ±30°: one line, nothing turns
+    run_for(peg, 0.02)
+    assert "Tilt: expected roll and pitch within ±30" in peg.state.notifications[n][1]
+    np.testing.assert_allclose(peg.world.orientation_anchor(), want, atol=1e-9)
+
+
+def test_in_contact_the_hand_yields_as_the_tool_straightens_never_as_it_tips(peg):
+    from app.studio.hand_moves import yield_to_upright
+    tilted = tool_rotation_from_rpy((10.0, 0.0, 0.0))
+    peg.world.set_orientation_anchor(tilted)
+    peg.state.force_contact = True  # as the wrist's force says, pushing on the chamfer
+    yield_to_upright(peg, 0.05)  # the tool stands upright: the hand straightens halfway
+    assert 4.0 < tilt_deg(peg.world.orientation_anchor()) < 6.0
+    more = tool_rotation_from_rpy((0.0, 0.0, 0.0))
+    peg.world.set_orientation_anchor(more)  # the hand upright, the tool too: nothing to yield
+    yield_to_upright(peg, 0.05)
+    np.testing.assert_allclose(peg.world.orientation_anchor(), more, atol=1e-12)
+    peg.state.force_contact = False  # in free air the tool follows the hand
+    peg.world.set_orientation_anchor(tilted)
+    yield_to_upright(peg, 0.05)
+    np.testing.assert_allclose(peg.world.orientation_anchor(), tilted, atol=1e-12)
+
+
+def test_rerun_anchor_path_plays_the_recorded_orientation_back(peg):
+    from app.studio.intents import DemoRef, Tilt
+    from scenes.frames import quat_wxyz_to_mat
+    peg.submit(Intent(Kind.RECORD))
+    run_for(peg, 0.1)
+    peg.submit(Intent(Kind.TILT, Tilt(9.0, 0.0)))
+    run_for(peg, 0.5)
+    peg.submit(Intent(Kind.TILT, Tilt(0.0, -6.0)))
+    run_for(peg, 0.5)
+    peg.submit(Intent(Kind.STOP))
+    run_for(peg, 0.05)
+    demo = peg.state.store.demos[-1]
+    assert demo.meta["hold"] == "loose"
+    peg.submit(Intent(Kind.TILT, Tilt(0.0, 0.0)))  # the hand elsewhere before the re-run
+    run_for(peg, 0.05)
+    peg.submit(Intent(Kind.RERUN, DemoRef(demo.name)))
+    drive(peg, lambda: peg.state.rerun is not None)  # the arm reset to the recording's start
+    run_for(peg, 0.45)  # within the first tilt's stretch of the recording
+    assert abs(rpy_deg_from_gizmo(gizmo_wxyz_from_tool(peg.world.orientation_anchor()))[0]
+               - 9.0) < 0.1
+    run_for(peg, 0.5)  # the second's
+    r, p, _ = rpy_deg_from_gizmo(gizmo_wxyz_from_tool(peg.world.orientation_anchor()))
+    assert abs(r) < 0.1 and abs(p + 6.0) < 0.1
+    i = int(np.searchsorted(demo.t - demo.t[0], 0.95))
+    np.testing.assert_allclose(peg.world.orientation_anchor(),
+                               quat_wxyz_to_mat(demo.channels["anchor_quat"][i]), atol=0.02)

@@ -13,6 +13,14 @@ can be grabbed and dragged: the anchor follows the pointer on a plane facing the
 the grab point, offset so the grab starts with the spring at rest; hovering the tool outlines it
 (it is clickable: a click lets go, the anchor jumps to the tip and the spring goes slack).
 
+**Rings apart from the arrows** (issue 25 item 6). With rotation the hand's turn is a second gizmo
+at the anchor, :attr:`Hand.rings`: rotation arcs only (no arrows, no planes), larger than the
+arrows' gizmo (:data:`RINGS_SCALE`: the arcs run out at the arrows' tips, so a grab on the middle
+of one cannot take an arrow or a plane) and drawn thick (:data:`RINGS_LINE_WIDTH`); at that
+radius a pixel of drag turns the tool less (a gentler gain: the turn is the angle swept about
+the centre). The arrows' gizmo is never turned: its blue push arrow keeps pointing
+down however the tool is tilted; the rings show the tilt.
+
 The gizmo lives in the shared scene, so every tab sees it. One tab drives at a time: the first
 whose drag starts owns the hand until its drag ends or it disconnects; drags from other tabs are
 ignored (and the gizmo snaps back for them). :attr:`Hand.driver` is the one field the hand keeps
@@ -31,6 +39,11 @@ from .intents import HandMove, Intent, Kind, ToolDrag, quat4, vec3
 from .orientation import GIZMO_WXYZ
 
 HAND_GIZMO_SCALE = 0.12  # [m]
+#: [m] the rings' gizmo: drei's rotation arcs (its ``AxisRotator``) are quarter circles of 0.65
+#: times the scale, so these run at 0.12 m, out at the 0.12 m arrows' tips and, in their middle
+#: (where one grabs them), 3.6 cm from either arrow; drei raycasts a line 4 × as wide as drawn
+RINGS_SCALE = 0.19
+RINGS_LINE_WIDTH = 7.0  # [px] (the default is 2.5)
 #: The hand's label, in the gizmo's (turned) frame: beside the tip, clear of arrows and pen.
 LABEL_LOCAL_M = (0.045, -0.02, -0.02)
 
@@ -41,10 +54,16 @@ class Hand:
         self._submit = submit
         self._lock = threading.Lock()
         self.driver: int | None = None  # client id of the driving tab
+        self.rings_shown = False
         self.gizmo = server.scene.add_transform_controls(
             "/hand", scale=HAND_GIZMO_SCALE, disable_rotations=True, depth_test=False,
             position=np.asarray(position, dtype=float), wxyz=GIZMO_WXYZ, opacity=0.9)
         self.gizmo.on_update(self._on_update)
+        self.rings = server.scene.add_transform_controls(
+            "/hand_rings", scale=RINGS_SCALE, line_width=RINGS_LINE_WIDTH, disable_axes=True,
+            disable_sliders=True, depth_test=False, position=np.asarray(position, dtype=float),
+            wxyz=GIZMO_WXYZ, opacity=0.9, visible=False)
+        self.rings.on_update(self._on_update)
         self.label = server.scene.add_label("/hand/label", "hand", position=LABEL_LOCAL_M)
 
     def _on_update(self, event) -> None:
@@ -58,8 +77,12 @@ class Hand:
                 return
             if phase == "end" and cid == self.driver:
                 self.driver = None
-        self._submit(Intent(Kind.ANCHOR, HandMove(vec3(self.gizmo.position), from_gizmo=True,
-                                                  gizmo_wxyz=quat4(self.gizmo.wxyz))))
+        if event.target is self.rings:  # a turn: the anchor stays where the arrows are
+            self._submit(Intent(Kind.ANCHOR, HandMove(vec3(self.gizmo.position),
+                                                      from_gizmo=True,
+                                                      gizmo_wxyz=quat4(self.rings.wxyz))))
+            return
+        self._submit(Intent(Kind.ANCHOR, HandMove(vec3(self.gizmo.position), from_gizmo=True)))
 
     def attach_tool(self, nodes) -> None:
         """Let the user drag these mesh handles (the tool's) as well as the gizmo; a click on
@@ -95,18 +118,31 @@ class Hand:
                 self.driver = None
 
     def move_to(self, position: np.ndarray) -> None:
-        """Move the gizmo from Python (does not fire the callback)."""
-        self.gizmo.position = np.asarray(position, dtype=float)
+        """Move the gizmo (and its rings) from Python (does not fire the callback)."""
+        p = np.asarray(position, dtype=float)
+        self.gizmo.position = p
+        self.rings_to(p)
+
+    def rings_to(self, position: np.ndarray) -> None:
+        """The rings to where the anchor is (the arrows' gizmo dragged there by a tab)."""
+        p = np.asarray(position, dtype=float)
+        if not np.allclose(self.rings.position, p, atol=1e-9):
+            self.rings.position = p
 
     def turn_to(self, wxyz) -> None:
-        """Turn the gizmo from Python (does not fire the callback)."""
-        if not np.allclose(self.gizmo.wxyz, wxyz, atol=1e-9):
-            self.gizmo.wxyz = tuple(float(v) for v in wxyz)
+        """Turn the rings from Python to show the hand's tilt (does not fire the callback)."""
+        if not np.allclose(self.rings.wxyz, wxyz, atol=1e-9):
+            self.rings.wxyz = tuple(float(v) for v in wxyz)
 
     def show_rotations(self, on: bool) -> None:
-        """The rotation rings shown (``on``) or hidden; a prop of the existing gizmo."""
-        if self.gizmo.disable_rotations == on:
-            self.gizmo.disable_rotations = not on
+        """The rotation rings shown (``on``) or hidden; with them the arrows' plane squares are
+        hidden (they lay over the tool's tip, where one looks to see its tilt)."""
+        self.rings_shown = bool(on)
+        if self.gizmo.disable_sliders != self.rings_shown:
+            self.gizmo.disable_sliders = self.rings_shown
+        visible = self.rings_shown and self.gizmo.visible
+        if self.rings.visible != visible:
+            self.rings.visible = visible
 
     def show_axes(self, active_axes: tuple[bool, bool, bool]) -> None:
         """Only these handles (world x, y, z; the turned frame keeps each axis on its line)."""
@@ -116,3 +152,4 @@ class Hand:
     def show(self, visible: bool) -> None:
         if self.gizmo.visible != visible:
             self.gizmo.visible = visible
+        self.show_rotations(self.rings_shown)

@@ -7,20 +7,22 @@ drag) is projected onto what the mode allows, and the gizmo shows only those han
 in a constrained mode meets the allowed set where the pointer's ray from the camera passes
 closest to it, so the pen follows the pointer along the line or on the plane.
 
-**Rotation rings** (issue 14): with the guiding mode's rotation on (the Teach tab's Hand rotation,
-"with rotation", the default on a rotational scene such as ``peg-in-hole``) the gizmo shows its
-rotation rings (``disable_rotations`` is a prop of the existing handle in viser 1.1: it is
-reassigned, the gizmo is not re-created), and its orientation is the spring's orientation
-anchor: the tool asked for is :func:`app.studio.orientation.tool_rotation_from_gizmo` of the
-gizmo's ``wxyz`` (the gizmo at rest, its z arrow down, asks for the tool pointing down). The hand
-then holds the tool loosely (:data:`scenes.teaching.SOFT_HOLD`), so the fixture can turn it. The
-rings of viser's (drei's) gizmo show only about an axis whose two crossing axes are active, so
-with rotation on every handle shows and the guiding set is kept by the projection alone.
-"Translation only" (the default on the paper's scenes) hides the rings and holds the tool
-pointing down, firmly, as before.
+**Rotation rings** (issues 14, 25): with the guiding mode's rotation on (the Teach tab's Hand
+rotation, "with rotation", the default on a rotational scene such as ``peg-in-hole``) the hand's
+rings (:attr:`app.studio.hand.Hand.rings`, a gizmo of its own around the arrows) show, and
+their orientation is the spring's orientation anchor: the tool asked for is
+:func:`app.studio.orientation.tool_rotation_from_gizmo` of the rings' ``wxyz`` (at rest they ask
+for the tool pointing down). The Teach tab's Tilt fields ask for a roll and a pitch the same way
+(TILT). The hand then holds the tool loosely (:data:`scenes.teaching.SOFT_HOLD`), so the fixture
+can turn it, and in contact it **yields toward upright** as the human-like teacher's does
+(:func:`yield_to_upright`, :mod:`scenes.human_peg_teacher`): when the tool stands more upright than
+the hand holds it (a chamfer righting it), the anchor straightens with it and the rings show it;
+a tip away from upright it does not follow. The arrows' gizmo is never turned. "Translation
+only" (the default on the paper's scenes) hides the rings and holds the tool pointing down,
+firmly, as before.
 
-Intents: ANCHOR, TOOL_DRAG, TOOL_CLICK, GUIDE, NUDGE, HAND_REFUSED, DISCONNECT (the Teach tab's
-Guiding, Hand rotation and Nudge submit GUIDE and NUDGE).
+Intents: ANCHOR, TOOL_DRAG, TOOL_CLICK, GUIDE, NUDGE, TILT, HAND_REFUSED, DISCONNECT (the Teach
+tab's Guiding, Hand rotation, Nudge and Tilt submit GUIDE, NUDGE and TILT).
 """
 
 from __future__ import annotations
@@ -30,13 +32,20 @@ from dataclasses import replace
 import numpy as np
 
 from learner.errors import ComplyError
-from scenes.frames import R_TOOL_DOWN
+from scenes.frames import R_TOOL_DOWN, tool_rotation_from_rpy
+from scenes.human_peg_teacher import straighten, tilt_from_upright
 
 from .guiding import Guiding
-from .intents import GuideChoice, HandMove, Intent, Kind, Nudge, ToolDrag, vec3
+from .intents import GuideChoice, HandMove, Intent, Kind, Nudge, Tilt, ToolDrag, vec3
 from .orientation import GIZMO_WXYZ, gizmo_wxyz_from_tool, tool_rotation_from_gizmo
 from .port import StudioPort
 from .state import Panel
+
+
+#: [deg] the largest roll or pitch the Teach tab's Tilt takes
+MAX_TYPED_TILT_DEG = 30.0
+#: [s] how fast the studio's hand straightens with a tool that rights itself
+YIELD_TAU_S = 0.1
 
 
 # ---- handlers (run in the loop thread) ------------------------------------------------------
@@ -59,6 +68,8 @@ def set_anchor(studio: StudioPort, wanted, gizmo_shows=None) -> np.ndarray:
     studio.world.set_anchor(anchor)
     if gizmo_shows is None or not np.allclose(anchor, gizmo_shows, atol=1e-6):
         studio.hand.move_to(anchor)
+    else:
+        studio.hand.rings_to(anchor)  # the arrows' gizmo is there already; its rings follow
     if s.placing_start:
         s.placing_start = False
         s.dirty |= {Panel.REPLAY, Panel.TEACH}
@@ -92,7 +103,7 @@ def hold_orientation(studio: StudioPort, follow: bool) -> None:
         w.set_orientation_anchor(R_TOOL_DOWN)
         studio.hand.turn_to(GIZMO_WXYZ)
     studio.hand.show_rotations(rotation)
-    studio.hand.show_axes((True, True, True) if rotation else s.guiding.active_axes)
+    studio.hand.show_axes(s.guiding.active_axes)  # the rings are a gizmo of their own
 
 
 def set_rotation(studio: StudioPort, on: bool) -> None:
@@ -113,6 +124,7 @@ def on_anchor(studio: StudioPort, intent: Intent) -> None:
         studio.world.set_orientation_anchor(tool_rotation_from_gizmo(p.gizmo_wxyz))
         if not p.from_gizmo:
             studio.hand.turn_to(p.gizmo_wxyz)
+        studio.state.dirty.add(Panel.TEACH)  # the Tilt fields show the turn
 
 
 def on_tool_drag(studio: StudioPort, intent: Intent) -> None:
@@ -169,6 +181,43 @@ def on_nudge(studio: StudioPort, intent: Intent) -> None:
     set_anchor(studio, _current_anchor(studio) + step)
 
 
+def on_tilt(studio: StudioPort, intent: Intent) -> None:
+    """The typed tilt (roll, pitch [deg] about the world x and y axes from pointing down): the
+    spring's orientation anchor and the rings, with rotation on (else a one-line error)."""
+    if not _hand_is_free(studio):
+        return
+    if not studio.state.guiding.rotation:
+        raise ComplyError("Tilt turns the tool only with Hand rotation 'with rotation' (Teach tab)")
+    p: Tilt = intent.payload
+    rpy = np.array([p.roll_deg, p.pitch_deg, 0.0])
+    if not (np.isfinite(rpy).all() and (np.abs(rpy) <= MAX_TYPED_TILT_DEG).all()):
+        raise ComplyError(f"Tilt: expected roll and pitch within ±{MAX_TYPED_TILT_DEG:g}°, got "
+                          f"{p.roll_deg:g}, {p.pitch_deg:g}")
+    R = tool_rotation_from_rpy(rpy)
+    studio.world.set_orientation_anchor(R)
+    studio.hand.turn_to(gizmo_wxyz_from_tool(R))
+    studio.state.dirty.add(Panel.TEACH)
+
+
+def yield_to_upright(studio: StudioPort, dt: float) -> None:
+    """With rotation, in contact (the wrist's force says so) and unless the hand is being
+    dragged: when the tool stands more upright than the hand holds it, the orientation anchor straightens toward upright by the share
+    ``dt`` / :data:`YIELD_TAU_S` of the difference, about its own tilt axis, and the rings show
+    it (the human-like teacher's rule, :class:`scenes.human_peg_teacher.LooseGrip`)."""
+    w = studio.world
+    if not (studio.state.guiding.rotation and studio.state.force_contact) \
+            or studio.hand.driver is not None or not _hand_is_free(studio):
+        return  # in free air the tool follows the hand, not the other way
+    R_hand = w.orientation_anchor()
+    lag = tilt_from_upright(R_hand) - tilt_from_upright(w.tool_rotation())
+    if lag > 1e-4:
+        R = straighten(R_hand, lag * min(1.0, dt / YIELD_TAU_S))
+        w.set_orientation_anchor(R)
+        studio.hand.turn_to(gizmo_wxyz_from_tool(R))
+        if lag > np.deg2rad(0.25):  # the Tilt fields follow (their step is 0.5°)
+            studio.state.dirty.add(Panel.TEACH)
+
+
 def on_hand_refused(studio: StudioPort, intent: Intent) -> None:
     studio.hand.move_to(_current_anchor(studio))
     studio.notify("Hand busy", "Another tab is driving the spring; wait until it lets go.",
@@ -180,5 +229,6 @@ def on_disconnect(studio: StudioPort, intent: Intent) -> None:
 
 
 HANDLERS = {Kind.ANCHOR: on_anchor, Kind.TOOL_DRAG: on_tool_drag, Kind.TOOL_CLICK: on_tool_click,
-            Kind.GUIDE: on_guide, Kind.NUDGE: on_nudge, Kind.HAND_REFUSED: on_hand_refused,
+            Kind.GUIDE: on_guide, Kind.NUDGE: on_nudge, Kind.TILT: on_tilt,
+            Kind.HAND_REFUSED: on_hand_refused,
             Kind.DISCONNECT: on_disconnect}

@@ -106,6 +106,15 @@ class Nudge:
 
 
 @dataclass(frozen=True)
+class Tilt:
+    """The hand's tilt as typed in the Teach tab: roll and pitch [deg] about the world x and y
+    axes from pointing down (the tool's twist kept at none)."""
+
+    roll_deg: float
+    pitch_deg: float
+
+
+@dataclass(frozen=True)
 class Toggle:
     """A checkbox as it was clicked (X-ray fixture, Place the replay start)."""
 
@@ -355,6 +364,7 @@ class Kind(Enum):
     START_POSE = "start_pose"  # StartPose: the start gizmo dragged or turned
     # multi-phase tasks (issue 21)
     PHASES_FOUND = "phases_found"  # PhasesFound: the recordings' phases, found off the loop
+    TILT = "tilt"  # Tilt: the hand's tilt typed (issue 25 item 6)
 
 
 #: The payload type each kind carries (``type(None)``: none).
@@ -376,6 +386,7 @@ PAYLOAD: dict[Kind, type] = {
     Kind.GUIDE: GuideChoice, Kind.NUDGE: Nudge, Kind.TOOL_CLICK: type(None), Kind.XRAY: Toggle,
     Kind.FRAME: type(None), Kind.PLACE_START: Toggle, Kind.START_POSE: StartPose,
     Kind.PHASES_FOUND: PhasesFound,
+    Kind.TILT: Tilt,
 }
 
 

@@ -67,6 +67,9 @@ VEL_M_PER_M_PER_S = 2.0  # arrow display scale [m per m/s]
 #: peg's 1 N·m against the hole's edge 10 cm
 TORQUE_M_PER_NM = 0.1
 TOOL_BODIES = ("tool", "ft_sensor", "link7")  # dragging any of these pulls the spring
+#: [px] the start gizmo's arrows and rings, easier to grab than viser's 2.5; it has no plane
+#: squares, which lay where its rings' middles are (drei's arcs: 0.65 × its 0.1 m scale)
+START_LINE_WIDTH = 5.0
 FIXTURE_BODIES = ("fixture",)  # what X-ray fixture draws see-through
 EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "sessions"
 
@@ -132,7 +135,8 @@ class Studio:
         # turned like the hand's (its z arrow down, clear of the pen above the opening); its
         # rotation rings (a rotational scene) tilt the start
         self.start_gizmo = self.server.scene.add_transform_controls(
-            "/start_gizmo", scale=0.1, disable_rotations=not first_world.info.rotational,
+            "/start_gizmo", scale=0.1, line_width=START_LINE_WIDTH, disable_sliders=True,
+            disable_rotations=not first_world.info.rotational,
             opacity=0.8, depth_test=False, position=first_world.default_start(),
             wxyz=GIZMO_WXYZ, visible=False)
         self.server.scene.add_icosphere("/start_gizmo/marker", radius=0.006, color=CYAN)
@@ -327,6 +331,8 @@ class Studio:
                             recording.finish_recording(self)
                         raise
                 s.sim_time_total_s += n * self.world.timestep
+                if n:
+                    hand_moves.yield_to_upright(self, n * self.world.timestep)
             recording.flush_journal(self)  # the recording under way, written as it comes
             replays.poll_batch(self)
             s.force_contact = contact_by_force(s.force_contact, self.world.wrist_force())

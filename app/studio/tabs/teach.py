@@ -40,7 +40,9 @@ from scenes.teacher import recorded_grip
 from .. import phase_marks
 from ..demo_store import safe_contact_mask
 from ..guiding import MODES, ROTATIONS, WITH_ROTATION
-from ..intents import DemoRef, GuideChoice, Intent, KeepFlag, Kind, Nudge
+from ..hand_moves import MAX_TYPED_TILT_DEG
+from ..intents import DemoRef, GuideChoice, Intent, KeepFlag, Kind, Nudge, Tilt
+from ..orientation import rpy_deg_from_tool
 from ..port import StudioPort, Wiring
 from ..recording import finish_recording, start_recording
 from ..state import AnchorPathRerun, Panel, StudioState
@@ -58,6 +60,21 @@ STEPS = ("**How to teach** (a few minutes)\n\n"
          "3. Keep pushing a moment, then press **Stop**: the list below judges it.\n"
          "4. Lift the hand (the blue arrow, up), move it over another part of the opening (the "
          "red and green arrows) and repeat. With 4 good ones, go to **Learn**.")
+#: The Teach text on a rotational scene (``SceneInfo.rotational``): tilting, the rings, the Tilt.
+STEPS_ROTATION = (
+    "**How to teach with rotation** (a few minutes): the tool starts tilted and the fixture "
+    "turns it upright.\n\n"
+    "1. Tilt the tool by 5-15°: drag one of the hand's **rings** (the wide arcs around the "
+    "arrows; the red ring turns it about x, the green about y), or type roll and pitch in "
+    "**Tilt** below. The hand holds it loosely, as fingers hold a peg.\n"
+    "2. Move the hand about 3 mm off the middle of the opening (the red or green arrow, or "
+    "**Nudge**), then press **Record**.\n"
+    "3. Drag the **blue arrow** down (it always points down, however the tool is tilted): the "
+    "tool lands tilted, the chamfer and the hole turn it upright and the hand lets them (the "
+    "rings straighten with it; the gold arrow is the hand's torque). Keep pushing a moment at "
+    "the bottom, then press **Stop**.\n"
+    "4. Lift the hand, tilt another way, move over another part of the opening and repeat. "
+    "With 4 good ones, go to **Learn** (6 degrees of freedom).")
 #: The nudge buttons: (label, axis, sign); keys J/L, K/I, PageDown/PageUp do the same.
 NUDGES = (("−x", 0, -1), ("+x", 0, 1), ("−y", 1, -1), ("+y", 1, 1), ("−z", 2, -1), ("+z", 2, 1))
 NUDGE_KEYS = {"−x": "J", "+x": "L", "−y": "K", "+y": "I", "−z": "pagedown", "+z": "pageup"}
@@ -65,6 +82,7 @@ NUDGE_KEYS = {"−x": "J", "+x": "L", "−y": "K", "+y": "I", "−z": "pagedown"
 
 @dataclass
 class TeachPanel:
+    steps: viser.GuiMarkdownHandle
     record: viser.GuiButtonHandle
     stop: viser.GuiButtonHandle
     state: viser.GuiMarkdownHandle
@@ -72,6 +90,7 @@ class TeachPanel:
     rotation: viser.GuiDropdownHandle
     nudge: viser.GuiButtonGroupHandle
     nudge_step_mm: viser.GuiNumberHandle
+    tilt: viser.GuiVector2Handle
     demos: viser.GuiMarkdownHandle
     selected: viser.GuiDropdownHandle
     keep: viser.GuiCheckboxHandle
@@ -96,7 +115,7 @@ def _empty_plot(gui: viser.GuiApi, title: str, labels: tuple[str, ...], colors: 
 
 
 def build(gui: viser.GuiApi, state: StudioState) -> TeachPanel:
-    gui.add_markdown(STEPS)
+    steps = gui.add_markdown(STEPS)
     record = gui.add_button("Record", color="red", icon=viser.Icon.PLAYER_RECORD)
     stop = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP, disabled=True)
     message = gui.add_markdown("Not recording.")
@@ -111,6 +130,11 @@ def build(gui: viser.GuiApi, state: StudioState) -> TeachPanel:
                                  hint="Move the hand by one step (keys J/L, K/I, PageDown/PageUp).")
     nudge_step_mm = gui.add_number("Nudge step [mm]", initial_value=5.0, min=0.5, max=50.0,
                                    step=0.5)
+    tilt = gui.add_vector2("Tilt roll, pitch [deg]", initial_value=(0.0, 0.0), step=0.5,
+                           min=(-MAX_TYPED_TILT_DEG, -MAX_TYPED_TILT_DEG),
+                           max=(MAX_TYPED_TILT_DEG, MAX_TYPED_TILT_DEG), visible=False,
+                           hint="The hand's tilt from pointing down, about the world x (roll) "
+                                "and y (pitch) axes; the rings do the same by drag.")
     demos = gui.add_markdown("No demonstrations yet.")
     selected = gui.add_dropdown("Demonstration", options=(NO_DEMO,), initial_value=NO_DEMO)
     keep = gui.add_checkbox("Keep for learning", initial_value=True)
@@ -125,9 +149,9 @@ def build(gui: viser.GuiApi, state: StudioState) -> TeachPanel:
     phases = gui.add_markdown("")
     timeline = gui.add_image(phase_marks.timeline_image([], []), label="phases over time",
                              format="png", visible=False)
-    return TeachPanel(record, stop, message, guiding, rotation, nudge, nudge_step_mm, demos,
-                      selected, keep, rerun, delete, force_plot, speed_plot, phases, timeline,
-                      nudge_commands(gui))
+    return TeachPanel(steps, record, stop, message, guiding, rotation, nudge, nudge_step_mm,
+                      tilt, demos, selected, keep, rerun, delete, force_plot, speed_plot, phases,
+                      timeline, nudge_commands(gui))
 
 
 def wire(panel: TeachPanel, wiring: Wiring) -> None:
@@ -149,8 +173,13 @@ def wire(panel: TeachPanel, wiring: Wiring) -> None:
                                               str(panel.rotation.value) == WITH_ROTATION),
                       e.client))
 
+    def tilt(e) -> None:
+        if e.client is not None:  # typed in a tab (the view's own writes are no intent)
+            submit(Intent(Kind.TILT, Tilt(*map(float, panel.tilt.value)), e.client))
+
     panel.guiding.on_update(guide)
     panel.rotation.on_update(guide)
+    panel.tilt.on_update(tilt)
     panel.nudge.on_click(lambda e: submit(nudge_intent(panel, str(panel.nudge.value), e.client)))
     for label, cmd in panel.nudge_keys:
         cmd.on_trigger(lambda e, label=label: submit(nudge_intent(panel, label, e.client)))
@@ -246,8 +275,13 @@ def show(panel: TeachPanel, studio: StudioPort) -> None:
     assign(panel.state, "content", s.teach_message + away)
     assign(panel.demos, "content", demo_table([d.name for d in store.demos], store.kept,
                                               store.verdicts))
+    assign(panel.steps, "content", STEPS_ROTATION if studio.world.info.rotational else STEPS)
     assign(panel.guiding, "value", s.guiding.mode)
     assign(panel.rotation, "value", s.guiding.rotation_label)
+    assign(panel.tilt, "visible", s.guiding.rotation)
+    if s.guiding.rotation:  # the hand's tilt as the spring holds it now, to the field's step
+        r, p, _ = rpy_deg_from_tool(studio.world.orientation_anchor())
+        assign(panel.tilt, "value", (round(2 * r) / 2, round(2 * p) / 2))
     names = tuple(d.name for d in store.demos) or (NO_DEMO,)
     i = store.index_of(s.selected_demo)
     # the value first, then the options (which would reset a value they do not hold); a value
