@@ -170,23 +170,32 @@ def test_report_and_figures_are_written(bench_run, results):
     assert list((out / "rrd").glob("*.rrd"))
 
 
-def test_six_d_section_learns_both_parts_and_replays_three_wrists(bench_run, results):
-    # issue 14's measurement as a section of the bench: the learn part of both halves, and the
-    # same tilted starts for the learned 6-D spec, the 3-D spec's stiff wrist and a soft wrist
+def test_six_d_section_learns_both_parts_and_replays_the_learned_and_uniform_wrists(bench_run,
+                                                                                   results):
+    # issues 14 and 24: the human-like teacher on blade-in-slot, the demonstrations the
+    # learner's ends check names left out, the learn part of both halves, and the same tilted
+    # starts for the learned 6-D spec, the 3-D spec's stiff wrist and uniformly soft wrists
     sd = results["six_d"]
-    assert sd["scene"] == "peg-in-hole" and sd["n_demos"] == 4 and sd["n_starts"] == 1
-    assert "scripted" in sd["teacher"]  # no human-like teacher starts tilted: said, not hidden
+    assert sd["scene"] == "blade-in-slot" and sd["n_demos"] == 4 and sd["n_starts"] == 1
+    assert sd["teacher"] == "human" and "human-like" in sd["teacher_detail"]
+    assert sd["n_kept"] + len(sd["discarded"]) == 4 and sd["n_kept"] >= 1
+    for key in ("learned", "stiff_wrist", "soft_wrist_2", "soft_wrist_0_5", "soft_wrist_0_1"):
+        rate = sd[key]
+        assert rate["n"] == 1 and rate["success"] in (0, 1) and len(rate["ci95"]) == 2
+        assert rate["success_rate"] == rate["success"] / rate["n"] and rate["label"]
     b, whole = sd["learn"]["batches"], sd["learn"]["all"]
-    assert b["n"] == 1 and len(b["theta_r"]) == 1
+    assert b["n"] == sd["n_kept"] // 4 and len(b["theta_r"]) == b["n"]
     for key in ("direction_error_deg", "plane_error_deg", "rotational_plane_error_deg"):
         if b[key]["mean"] is not None:
             lo, hi = b[key]["ci95"]
             assert 0.0 <= lo <= b[key]["mean"] <= hi <= 180.0
-    for key in ("translational_two_axes", "rotational_two_axes"):
-        assert b[key]["n"] == 1 and b[key]["success"] in (0, 1) and len(b[key]["ci95"]) == 2
-    assert whole["n_demos"] == 4 and whole["n"] in (0, 1, 2) and whole["n_rot"] in (0, 1, 2)
-    assert whole["d"] < 30.0  # the peg is pushed down the hole's axis
-    assert set(sd["controllers"]) == {"learned_6d", "3d_stiff_wrist", "soft_wrist"}
+    for key in ("translational_two_axes", "rotational_two_axes", "rotational_axes_right"):
+        assert b[key]["n"] == b["n"] and len(b[key]["ci95"]) == 2
+    assert whole["n_demos"] == sd["n_kept"] and whole["n"] in (0, 1, 2)
+    assert whole["n_rot"] in (0, 1, 2) and sd["learn"]["expected_rotational_compliant_axes"] == 1
+    assert whole["d"] < 45.0  # the blade is pushed down the slot, roughly
+    assert set(sd["controllers"]) == {"learned_6d", "3d_stiff_wrist", "soft_wrist",
+                                      "soft_wrist_0_5", "soft_wrist_0_1"}
     starts = set()
     for key, c in sd["controllers"].items():
         w = c["went_in"]
@@ -200,9 +209,9 @@ def test_six_d_section_learns_both_parts_and_replays_three_wrists(bench_run, res
     assert starts == {1}
     out, r = bench_run
     report = (out / "report" / "report.md").read_text()
-    assert "## 6-D, peg-in-hole: what the learner found" in report
-    assert "## 6-D, peg-in-hole: tilted starts, three wrists" in report
-    assert "6-D, peg-in-hole" in r.stdout
+    assert "## 6-D, blade-in-slot: what the learner found" in report
+    assert "## 6-D, blade-in-slot: tilted starts, the learned wrist and uniform ones" in report
+    assert "6-D, blade-in-slot" in r.stdout
 
 
 def test_six_d_replay_table_reads_its_results():

@@ -12,6 +12,7 @@ from conftest import run_comply
 from scenes.registry import SCENES
 
 PEG = "peg-in-hole"
+BLADE = "blade-in-slot"
 
 
 def _one_line_exit_2(r, *words):
@@ -28,12 +29,14 @@ def test_scenes_json_says_which_scenes_are_rotational():
     rows = {row["name"]: row for row in json.loads(r.stdout)}
     assert set(rows) == set(SCENES)
     for name, row in rows.items():
-        assert row["rotational"] is (name == PEG)
+        assert row["rotational"] is (name in (PEG, BLADE))
     assert rows[PEG]["expected_rotational_compliant_axes"] == 2
+    assert rows[BLADE]["expected_rotational_compliant_axes"] == 1
+    assert rows[BLADE]["rotational_axis"] == rows[BLADE]["start_tilt_axis"] == [1.0, 0.0, 0.0]
     assert rows[PEG]["tool"] == "peg" and rows["funnel"]["tool"] == "pen"
     assert "expected_rotational_compliant_axes" not in rows["funnel"]
     text = run_comply("scenes").stdout
-    assert "rotational" in text and PEG in text
+    assert "rotational" in text and PEG in text and BLADE in text
 
 
 @pytest.fixture(scope="module")
@@ -103,9 +106,20 @@ def test_a_6d_learn_on_a_3d_csv_is_one_line_naming_the_file(tmp_path):
     assert run_comply("learn", path).returncode == 0
 
 
+def test_the_human_like_teacher_teaches_tilted_starts(tmp_path):
+    out = tmp_path / "human"
+    r = run_comply("teach", "--scene", BLADE, "--scripted", "1", "--out", out, "--teacher",
+                   "human", "--tilt-start-deg", "12", "--seed", "2")
+    assert r.returncode == 0, r.stderr
+    assert "(human teacher), starts tilted up to 12°" in r.stdout
+    from learner.formats.session import load_session
+    (demo,) = load_session(out).demonstrations
+    assert demo.meta["hold"] == "loose" and 4.0 <= demo.meta["start_tilt_deg"] <= 12.0
+
+
 @pytest.mark.parametrize("extra, words", [(("--tilt-start-deg", "60"), ("tilt-start-deg",)),
-                                           (("--tilt-start-deg", "10", "--teacher", "human"),
-                                            ("only the scripted teacher",))])
+                                           (("--tilt-start-deg", "-1", "--teacher", "human"),
+                                            ("tilt-start-deg", "0..45"))])
 def test_bad_tilt_start_is_one_line_and_exit_2(tmp_path, extra, words):
     r = run_comply("teach", "--scene", PEG, "--scripted", "1", "--out", tmp_path / "x", *extra)
     _one_line_exit_2(r, *words)

@@ -59,7 +59,7 @@ def test_ray_along_expected_direction_hits_the_bottom_below_the_goal(name):
     hit = origin + dist * d
     # the ball rests one radius (point goals) or up to r/cos(wall) (V goals) above the surface
     gap = np.linalg.norm(target - hit)
-    if info.kind == "peg_hole":  # the goal is the peg's flat end on the floor
+    if info.kind in ("peg_hole", "slot"):  # the goal: the peg's (blade's) flat end on the floor
         assert gap < 1e-4
         return
     if info.kind == "hole":  # the ball seats on the edge of a hole narrower than itself
@@ -97,6 +97,14 @@ def _drop_model(info, start):
     add_fixture(spec, info)
     common = dict(friction=[info.friction, 0.005, 0.0001], contype=TOOL_CONTYPE,
                   conaffinity=TOOL_CONAFFINITY, mass=0.05)
+    if info.tool == "blade":  # the blade, upright, its long side along the slot
+        body = spec.worldbody.add_body(name="ball", pos=list(start))
+        body.add_freejoint().damping = [0.1, 0.0, 0.0]
+        g = info.geometry
+        body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX,
+                      size=[g["blade_half_width"], g["blade_half_thickness"],
+                            PEG_DROP_HALF_LENGTH], pos=[0, 0, PEG_DROP_HALF_LENGTH], **common)
+        return spec.compile()
     if info.tool == "peg":
         body = spec.worldbody.add_body(name="ball", pos=list(start))
         body.add_freejoint().damping = [0.1, 0.0, 0.0]

@@ -36,11 +36,18 @@ def taught(peg):
     return demos, learner.learn(demos), learner.learn(demos, dof=6)
 
 
+ROTATIONAL = {PEG, "blade-in-slot"}
+
+
 def test_the_registry_says_which_scenes_need_rotational_compliance():
     for name, info in SCENES.items():
         d = info.to_dict()
-        assert d["rotational"] is (name == PEG)
-        assert ("expected_rotational_compliant_axes" in d) is (name == PEG)
+        assert d["rotational"] is (name in ROTATIONAL)
+        assert ("expected_rotational_compliant_axes" in d) is (name in ROTATIONAL)
+    blade = SCENES["blade-in-slot"].to_dict()
+    assert blade["tool"] == "blade" and blade["expected_rotational_compliant_axes"] == 1
+    assert blade["rotational_axis"] == [1.0, 0.0, 0.0] == blade["start_tilt_axis"]
+    assert SCENES[PEG].to_dict()["start_tilt_axis"] is None
     info = SCENES[PEG]
     assert info.tool == "peg" and info.expected_rotational_compliant_axes == 2
     assert info.tolerance < info.geometry["hole_depth"] / 4
@@ -224,8 +231,8 @@ def test_bad_tilted_starts_are_user_errors(peg):
     from scenes.teacher_hand import TeacherError
     with pytest.raises(TeacherError, match="tilt-start-deg"):
         scripted_batch(peg, 1, tilt_start_deg=60)
-    with pytest.raises(TeacherError, match="only the scripted teacher"):
-        scripted_batch(peg, 1, tilt_start_deg=10, teacher="human")
+    with pytest.raises(TeacherError, match="tilt-start-deg"):
+        scripted_batch(peg, 1, tilt_start_deg=60, teacher="human")
 
 
 def test_the_recorded_torque_about_the_tip_opposes_the_turn_the_chamfer_makes(taught):
@@ -243,3 +250,98 @@ def test_the_quaternion_helpers_of_both_rooms_agree():
         R = tool_rotation_from_rpy(np.random.default_rng(seed).uniform(-80, 80, 3))
         q = mat_to_quat_wxyz(R)
         np.testing.assert_allclose(matrix_to_quat(R), q if q[0] >= 0 else -q, atol=1e-12)
+
+
+# ---- issue 24: the blade in its slot, and the human-like teacher holding a tool loosely -------
+def test_the_blades_slot_is_as_tight_as_the_peg_hole_and_its_ramps_slide():
+    info = SCENES["blade-in-slot"]
+    g = info.geometry
+    assert 2 * (g["half_x"] - g["blade_half_width"]) == pytest.approx(0.0006)
+    assert 2 * (g["half_y"] - g["blade_half_thickness"]) == pytest.approx(0.0006)
+    assert np.tan(np.radians(g["ramp_deg"])) > info.friction  # Eq. 13: the ramps slide
+    world = build_world("blade-in-slot")
+    names = {world.model.geom(i).name for i in world.ids.tool_geoms}
+    assert names == {"tool_tip", "tool_shaft"}
+    assert world.model.geom("tool_tip").type[0] == mujoco.mjtGeom.mjGEOM_BOX
+
+
+def test_from_a_tilted_start_only_the_wrist_compliant_about_the_slot_goes_in():
+    # the done-when of issue 24 in small, on a start picked from the bench's kind: the blade
+    # 9 mm along the slot, leaning 12° across it; the learned wrist (free about x, 60 N·m/rad
+    # about y and z) goes in, uniform ones at 0.5 and 0.1 N·m/rad tip in the blade's plane
+    from types import SimpleNamespace
+
+    from scenes.impedance import rotational_damping_for
+    from scenes.replay import ReplayRun
+    world = build_world("blade-in-slot")
+    spec = SimpleNamespace(stiffness=500 * np.diag([0, 0, 1.0]),
+                           direction=np.array([0, 0, -1.0]), speed=0.03)
+    start = world.scene.start_region.center + [-0.009, 0.0, 0.015]
+
+    def goes_in(K_rot, c_rot) -> tuple[bool, float]:
+        run = ReplayRun(world, spec, start, start_rpy_deg=(12.0, 0.0, 0.0))
+        run.controller = ImpedanceController(spec.stiffness, spec.direction, spec.speed,
+                                             ImpedanceParams(c_rot=c_rot),
+                                             run.controller.R_hold,
+                                             rotational_stiffness=K_rot)
+        run.sim.set_controller(run.controller)
+        while not run.done:
+            run.tick()
+        r = run.result()
+        return r.success, r.goal_distance
+
+    assert goes_in(np.diag([0.0, K_ROT_HOLD, K_ROT_HOLD]), 1.0)[0]
+    for k in (0.5, 0.1):
+        ok, dist = goes_in(k * np.eye(3), rotational_damping_for(k))
+        assert not ok and dist > 0.005, (k, dist)
+
+
+def test_the_human_like_teacher_starts_tilted_and_holds_the_tool_loosely(peg):
+    from scenes.human_peg_teacher import GripParams
+    demos = scripted_batch(build_world("blade-in-slot"), 2, seed=3, teacher="human",
+                           tilt_start_deg=15)
+    for d in demos:
+        m = d.meta
+        assert m["teacher"] == "human" and m["hold"] == "loose"
+        assert 5.0 <= m["start_tilt_deg"] <= 15.0
+        assert abs(abs(m["start_tilt_axis"][0]) - 1.0) < 1e-12  # the slot's length, either way
+        lo, hi = GripParams().pivot_k
+        assert lo <= m["spring_k_rot"] <= hi and m["spring_k_twist"] == 40.0
+        R0 = quat_wxyz_to_mat(m["start_quat_tool"])
+        assert np.degrees(np.arccos(-R0[2, 2])) == pytest.approx(m["start_tilt_deg"])
+        assert "turning" not in m and m["grip"]["tilt_deg"] == m["start_tilt_deg"]
+    upright = scripted_batch(peg, 1, seed=3, teacher="human")[0]  # a rotational scene: loose
+    assert upright.meta["hold"] == "loose" and upright.meta["start_tilt_deg"] == 0.0
+
+
+def test_the_grip_yields_toward_upright_and_turns_back_a_tip_over():
+    from scenes.frames import orientation_error
+    from scenes.human_peg_teacher import GripParams, GripPlan, LooseGrip, tilt_from_upright
+
+    class FakeSim:
+        R = R_TOOL_DOWN
+
+        def tip_rotation(self):
+            return self.R
+
+    class FakeSpring:
+        R = None
+
+        def set_orientation_anchor(self, R):
+            self.R = R
+
+    plan = GripPlan(10.0, (1.0, 0.0, 0.0), 5.0, 0.0, 0.1, 0.5)
+    tilted = rotation_about([1.0, 0, 0], np.radians(10.0)) @ R_TOOL_DOWN
+    grip = LooseGrip(plan, tilted, np.random.default_rng(0),
+                     GripParams(wander_deg=0.0, twist_wander_deg=0.0))
+    sim, spring = FakeSim(), FakeSpring()
+    grip.tick(sim, spring, "press", 0.05)  # the tool stands upright: the hand straightens half
+    assert np.degrees(tilt_from_upright(grip.R_hand)) == pytest.approx(5.0, abs=1e-6)
+    grip.tick(sim, spring, "approach", 0.05)  # before the touch it keeps its hold
+    assert np.degrees(tilt_from_upright(grip.R_hand)) == pytest.approx(5.0, abs=1e-6)
+    sim.R = rotation_about([0, 1.0, 0], np.radians(8.0)) @ grip.R_hand  # tipped over about y
+    before = grip.R_hand.copy()
+    grip.tick(sim, spring, "press", 0.05)  # the hand turns the other way, a tenth of it
+    turned = orientation_error(grip.R_hand, before)
+    assert turned[1] == pytest.approx(-np.radians(0.8), rel=0.02) and grip.turning
+
