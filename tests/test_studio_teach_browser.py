@@ -43,17 +43,19 @@ SHOTS = os.environ.get("COMPLY_TEACH_SHOTS")
 T0 = [time.monotonic()]  # when the test began (for the drags' log)
 
 
-@pytest.fixture(scope="module")
-def studio(tmp_path_factory):
+def open_studio(tmp_path_factory, scene: str | None = None):
+    """A studio on a free port (on ``scene``, default the funnel), stopped afterwards."""
     from app.studio import Studio
 
-    s = Studio(port=0, sessions_dir=tmp_path_factory.mktemp("sessions"), examples_dir=None)
+    kw = {} if scene is None else {"scene": scene}
+    s = Studio(port=0, sessions_dir=tmp_path_factory.mktemp("sessions"), examples_dir=None,
+               **kw)
     yield s
     s.stop()
 
 
-@pytest.fixture(scope="module")
-def page(studio):
+def open_page(studio):
+    """Headless Chromium on ``studio``'s page, its Teach text shown and the tab connected."""
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as pw:
@@ -66,6 +68,16 @@ def page(studio):
         wait_for(lambda: len(studio.server.get_clients()) >= 1, 60, what="the tab to connect")
         yield pg
         browser.close()
+
+
+@pytest.fixture(scope="module")
+def studio(tmp_path_factory):
+    yield from open_studio(tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def page(studio):
+    yield from open_page(studio)
 
 
 class Steps:
