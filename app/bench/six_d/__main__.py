@@ -6,6 +6,8 @@
   tilted up to 15° across the slot, the demonstrations its ends check names left out, the
   learned 6-D spec against the 3-D spec's stiff wrist and uniformly soft wrists (2, 0.5,
   0.1 N·m/rad) from the same tilted starts;
+- ``--scene peg-in-hole``: the same measurement on the peg (where a uniformly soft wrist goes
+  in as well);
 - ``seeds``: the same measurement for the seeds of ``--seeds`` (the figure's spread over
   teachings);
 - the studies of :mod:`app.bench.six_d.studies` on ``peg-in-hole`` with the scripted teacher
@@ -32,10 +34,10 @@ STUDIES = PARTS[3:]
 
 
 def _measurement(args, engine) -> None:
-    print(f"# 6-D on {SCENE}: {args.n} demonstrations by the human-like teacher tilted up to "
-          f"{TILT_MAX_DEG:g}° (seed {args.seed}), {args.starts} replay starts tilted "
+    print(f"# 6-D on {args.scene}: {args.n} demonstrations by the human-like teacher tilted up "
+          f"to {TILT_MAX_DEG:g}° (seed {args.seed}), {args.starts} replay starts tilted "
           f"{REPLAY_TILT_DEG[0]:g}-{REPLAY_TILT_DEG[1]:g}°")
-    res = {"six_d": measure(args.n, args.starts, args.seed, engine)}
+    res = {"six_d": measure(args.n, args.starts, args.seed, engine, args.scene)}
     sd = res["six_d"]
     print(f"{sd['reached_bottom']} of {sd['n_demos']} reached the bottom; the ends check left "
           f"out {len(sd['discarded'])}: {', '.join(sd['discarded']) or 'none'}")
@@ -47,7 +49,7 @@ def _measurement(args, engine) -> None:
         print(replay_rows(res).markdown())
     if "seeds" in args.only:
         print(f"\n== seeds: the measurement for seeds {', '.join(map(str, args.seeds))}")
-        runs = {s: (sd if s == args.seed else measure(args.n, args.starts, s, engine))
+        runs = {s: sd if s == args.seed else measure(args.n, args.starts, s, engine, args.scene)
                 for s in args.seeds}
         print(seeds_rows(runs).markdown())
 
@@ -85,6 +87,8 @@ def main(argv=None) -> None:
     p.add_argument("--n", type=int, default=16, help="demonstrations per set (multiple of 4)")
     p.add_argument("--starts", type=int, default=24, help="tilted replay starts")
     p.add_argument("--seed", type=int, default=TEACH_SEED)
+    p.add_argument("--scene", choices=(SCENE, PEG), default=SCENE,
+                   help="the measurement's scene (learn, replay, seeds; the studies: peg-in-hole)")
     p.add_argument("--seeds", type=int, nargs="+", default=[14, 15, 16, 17, 18],
                    help="the seeds part's seeds")
     p.add_argument("--workers", type=int, default=2)
