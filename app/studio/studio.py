@@ -70,6 +70,7 @@ TOOL_BODIES = ("tool", "ft_sensor", "link7")  # dragging any of these pulls the 
 #: [px] the start gizmo's arrows and rings, easier to grab than viser's 2.5; it has no plane
 #: squares, which lay where its rings' middles are (drei's arcs: 0.65 × its 0.1 m scale)
 START_LINE_WIDTH = 5.0
+START_AXIS_M = 0.12  # [m] the start's tool axis drawn this long (the peg's length)
 FIXTURE_BODIES = ("fixture",)  # what X-ray fixture draws see-through
 EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "sessions"
 
@@ -140,6 +141,11 @@ class Studio:
             opacity=0.8, depth_test=False, position=first_world.default_start(),
             wxyz=GIZMO_WXYZ, visible=False)
         self.server.scene.add_icosphere("/start_gizmo/marker", radius=0.006, color=CYAN)
+        # the tool's axis from the start's tip up (the gizmo's z is the tool's, down): it tilts
+        # with the rings, so the start's tilt shows in the scene, not only in the tab's text
+        axis = np.array([[[0.0, 0.0, 0.0], [0.0, 0.0, -START_AXIS_M]]])
+        self.server.scene.add_line_segments("/start_gizmo/tool_axis", points=axis, colors=CYAN,
+                                            thickness=0.002)
         self.server.scene.add_label("/start_gizmo/label", "replay start",
                                     position=hand.LABEL_LOCAL_M)
         self._scene_defaults_to_state()  # the hand's rotation and the learn's dof
