@@ -190,7 +190,8 @@ def test_six_d_section_learns_both_parts_and_replays_the_learned_and_uniform_wri
             lo, hi = b[key]["ci95"]
             assert 0.0 <= lo <= b[key]["mean"] <= hi <= 180.0
     for key in ("translational_two_axes", "rotational_two_axes", "rotational_axes_right"):
-        assert b[key]["n"] == b["n"] and len(b[key]["ci95"]) == 2
+        assert b[key]["n"] == b["n"]  # no batch of 4 when fewer are kept: no interval
+        assert (b[key]["ci95"] is None) if b["n"] == 0 else len(b[key]["ci95"]) == 2
     assert whole["n_demos"] == sd["n_kept"] and whole["n"] in (0, 1, 2)
     assert whole["n_rot"] in (0, 1, 2) and sd["learn"]["expected_rotational_compliant_axes"] == 1
     assert whole["d"] < 45.0  # the blade is pushed down the slot, roughly
