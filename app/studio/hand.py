@@ -77,7 +77,9 @@ class Hand:
                 return
             if phase == "end" and cid == self.driver:
                 self.driver = None
-        if event.target is self.rings:  # a turn: the anchor stays where the arrows are
+        # a turn of the rings: the anchor stays where the arrows are (viser's events name their
+        # gizmo; a scripted event without one is the arrows')
+        if getattr(event, "target", None) is self.rings:
             self._submit(Intent(Kind.ANCHOR, HandMove(vec3(self.gizmo.position),
                                                       from_gizmo=True,
                                                       gizmo_wxyz=quat4(self.rings.wxyz))))
