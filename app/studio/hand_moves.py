@@ -201,9 +201,10 @@ def on_tilt(studio: StudioPort, intent: Intent) -> None:
 
 def yield_to_upright(studio: StudioPort, dt: float) -> None:
     """With rotation, in contact (the wrist's force says so) and unless the hand is being
-    dragged: when the tool stands more upright than the hand holds it, the orientation anchor straightens toward upright by the share
-    ``dt`` / :data:`YIELD_TAU_S` of the difference, about its own tilt axis, and the rings show
-    it (the human-like teacher's rule, :class:`scenes.human_peg_teacher.LooseGrip`)."""
+    dragged: when the tool stands more upright than the hand holds it, the orientation anchor
+    straightens toward upright by the share ``dt`` / :data:`YIELD_TAU_S` of the difference, about
+    its own tilt axis, and the rings show it (the human-like teacher's rule,
+    :class:`scenes.human_peg_teacher.LooseGrip`)."""
     w = studio.world
     if not (studio.state.guiding.rotation and studio.state.force_contact) \
             or studio.hand.driver is not None or not _hand_is_free(studio):
