@@ -133,10 +133,11 @@ def tilted_starts(n: int, seed: int, scene: str = PEG) -> list[tuple[tuple, tupl
 
 
 def discard_short(demos) -> tuple[list, list[str]]:
-    """The demonstrations an operator keeps after the learner's ``ends`` warning (those that
+    """The demonstrations an operator keeps after the learner's ``ends`` check (those that
     ended short of another along d: :func:`learner.checks.ends_apart`, read from the 3-D spec's
-    warnings, which it names), and the names left out."""
-    warning = [w for w in learn_robot(demos, 3).warnings if w.startswith("ends: ")]
+    notes, where issue 19 moved it from its warnings, which it names), and the names left out."""
+    spec = learn_robot(demos, 3)
+    warning = [w for w in (*spec.warnings, *spec.notes) if w.startswith("ends: ")]
     if not warning:
         return list(demos), []
     names = warning[0][len("ends: "):].split(" ended ")[0].split(", ")
