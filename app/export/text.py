@@ -1,5 +1,5 @@
 """Writing and reading the targets' text files: numbers that round-trip exactly, YAML through
-PyYAML (an optional extra), and a capped read of a file the user hands back.
+PyYAML (a base dependency), and a capped read of a file the user hands back.
 
 Numbers are written as Python's shortest repr of the float (17 significant digits at most), so a
 value read back is the value written, bit for bit. YAML is read with ``yaml.safe_load`` only:
@@ -16,7 +16,7 @@ from learner.errors import ComplyError, FileFormatError
 from learner.formats.files import open_regular, read_capped
 from learner.formats.limits import DEFAULT_LIMITS
 
-INSTALL_HINT = "pip install pyyaml (or: pip install -e '.[export]')"
+INSTALL_HINT = "pip install pyyaml (a dependency of comply: pip install -e . brings it)"
 
 
 def num(value: float) -> str:
