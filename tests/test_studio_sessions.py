@@ -102,7 +102,7 @@ def test_saving_onto_a_name_that_exists_asks_the_tab_that_asked(studio, choice):
     with viser_client(studio, studio.server.get_port()):
         client = next(iter(studio.server.get_clients().values()))
         studio.submit(Intent(Kind.SAVE, SessionName("mine"), client))
-        wait(lambda: (studio.tick(1 / 60, draw=False), studio.gui.sessions.dialog)[1] is not None)
+        wait(lambda: (studio.tick(1 / 60, draw=False), studio.gui.sessions.save_dialog.modal)[1] is not None)
         prompt = studio.state.save_prompt
         assert prompt.name == "mine" and prompt.new_name == "mine-2" and prompt.can_overwrite
         assert folder_bytes(studio.sessions_dir / "mine") == first  # nothing yet
@@ -111,7 +111,7 @@ def test_saving_onto_a_name_that_exists_asks_the_tab_that_asked(studio, choice):
         _dialog_button(client, label).value = True  # the click (fires its callback)
         wait(lambda: (studio.tick(1 / 60, draw=False), studio.state.save_prompt)[1] is None)
         studio.tick(1 / 60, draw=False)
-        assert studio.gui.sessions.dialog is None  # closed
+        assert studio.gui.sessions.save_dialog.modal is None  # closed
     from learner.formats.session import load_session
     mine = load_session(studio.sessions_dir / "mine")
     if choice == "overwrite":

@@ -51,9 +51,20 @@ class DemoStore:
         self.masks: list[np.ndarray] = []
         self.verdicts: list[DemoVerdict] = []
         self.saved_index: list[int | None] = []  # position in the folder's index
+        self.named_count = 0  # how many were there at the last Save session (or load)
 
     def __len__(self) -> int:
         return len(self.demos)
+
+    @property
+    def unsaved(self) -> int:
+        """Demonstrations added since the session was last saved under a name (or loaded):
+        autosaved in the working folder, but a new session would leave them behind."""
+        return max(0, len(self.demos) - self.named_count)
+
+    def mark_saved(self) -> None:
+        """The session was saved under a name just now."""
+        self.named_count = len(self.demos)
 
     def next_name(self) -> str:
         used = {d.name for d in self.demos}
@@ -110,6 +121,7 @@ class DemoStore:
         store.masks = [np.asarray(m, dtype=bool) for m in masks]
         store.verdicts = [judge_demo(d, store.scene) for d in store.demos]
         store.saved_index = list(range(len(store.demos)))
+        store.named_count = len(store.demos)  # they came from a session on disk
         return store
 
     def _folder_to_write(self) -> Path | None:

@@ -240,6 +240,15 @@ class SaveAnswer:
 
 
 @dataclass(frozen=True)
+class SessionAnswer:
+    """The "start a new session?" dialog answered: ``choice`` "new" (start it, on ``scene``)
+    or "cancel"; ``scene`` is the scene the question was about (only the latest counts)."""
+
+    scene: str
+    choice: str
+
+
+@dataclass(frozen=True)
 class SessionRead:
     """A session read, checked and learned off the loop (:mod:`app.studio.session_reader`) and
     already copied into the new working folder ``folder``: plain data for the loop to adopt."""
@@ -328,6 +337,7 @@ class Kind(Enum):
     LEARNED = "learned"  # Learned: a learn done off the loop
     LEARN_FAILED = "learn_failed"  # LearnFailed
     EXPORT_CONTROLLER = "export_controller"  # ControllerChoice: the spec as a controller's zip
+    EXPORT_SPEC = "export_spec"  # None: the learned spec as JSON (what comply learn writes)
     # Replay
     REPLAY = "replay"  # ReplaySettings
     REPLAY_MANY = "replay_many"  # ReplayManySettings
@@ -344,6 +354,8 @@ class Kind(Enum):
     SAVE_ANSWER = "save_answer"  # SaveAnswer: the "NAME exists" dialog answered
     SESSION_READ = "session_read"  # SessionRead: a Load or Import read off the loop
     READ_FAILED = "read_failed"  # ReadFailed
+    NEW_SESSION = "new_session"  # None: New session (asks first when demonstrations are unsaved)
+    SESSION_ANSWER = "session_answer"  # SessionAnswer: the "start a new session?" dialog answered
     # teaching by hand (issue 9): guiding modes, nudges, seeing through, the camera
     GUIDE = "guide"  # GuideChoice
     NUDGE = "nudge"  # Nudge
@@ -366,13 +378,14 @@ PAYLOAD: dict[Kind, type] = {
     Kind.DISCARD: DemoRef, Kind.RERUN: DemoRef,
     Kind.LEARN: LearnSettings, Kind.RELEARN: LearnSettings, Kind.LEARNED: Learned,
     Kind.LEARN_FAILED: LearnFailed,
-    Kind.EXPORT_CONTROLLER: ControllerChoice,
+    Kind.EXPORT_CONTROLLER: ControllerChoice, Kind.EXPORT_SPEC: type(None),
     Kind.REPLAY: ReplaySettings, Kind.REPLAY_MANY: ReplayManySettings,
     Kind.CLEAR_MAP: type(None),
     Kind.SAVE: SessionName, Kind.SESSION_PICKED: SessionChoice, Kind.LOAD: SessionChoice,
     Kind.EXPORT: SessionName, Kind.IMPORT: Upload, Kind.UPLOAD_REFUSED: UploadRefused,
     Kind.VALUE_REFUSED: ValueRefused, Kind.RECOVERY_ANSWER: RecoveryAnswer,
     Kind.SAVE_ANSWER: SaveAnswer, Kind.SESSION_READ: SessionRead, Kind.READ_FAILED: ReadFailed,
+    Kind.NEW_SESSION: type(None), Kind.SESSION_ANSWER: SessionAnswer,
     Kind.GUIDE: GuideChoice, Kind.NUDGE: Nudge, Kind.TOOL_CLICK: type(None), Kind.XRAY: Toggle,
     Kind.FRAME: type(None), Kind.PLACE_START: Toggle, Kind.START_POSE: StartPose,
     Kind.PHASES_FOUND: PhasesFound,

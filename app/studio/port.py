@@ -64,14 +64,16 @@ class StudioPort(Protocol):
         """The tabs (viser clients) open now."""
         ...
 
-    def rebuild_world(self, scene: str, **params: float) -> None:
+    def rebuild_world(self, scene: str, new_session: bool = False, **params: float) -> None:
         """A new world with these parameters; a recording under way is saved first, a replay
-        under way ends, the replay outcomes go (SceneError: nothing changes)."""
+        under way ends, the replay outcomes go; ``new_session``: a new session begins on it
+        (SceneError: nothing changes)."""
         ...
 
-    def change_scene(self, name: str, friction: float) -> None:
+    def change_scene(self, name: str, friction: float, new_session: bool = False) -> None:
         """A new fixture with ``friction`` and the scene's defaults (its tilt, the hand's
-        rotation, the Learn tab's dof); every tab looks at it."""
+        rotation, the Learn tab's dof), with a new session when ``new_session``; every tab
+        looks at it."""
         ...
 
     def end_activity(self) -> None:

@@ -57,7 +57,8 @@ def stop_hint(name: str, v: DemoVerdict, n_good: int) -> str:
 
 def start_recording(studio: StudioPort, name: str, meta: dict) -> None:
     w, s = studio.world, studio.state
-    s.recording = Recording(name, dict(w.scene_dict(), **meta, source="studio"))
+    # ``scene``: the scene it is recorded on, which a session load checks (one scene a session)
+    s.recording = Recording(name, dict(w.scene_dict(), scene=w.name, **meta, source="studio"))
     w.start_recording()
     s.teach_message = f"**● Recording {name}…**"
     studio.overlays.trail.hide()

@@ -8,7 +8,9 @@ sessions folder, the world's scene) and starts one thread, which
 1. reads the session (``read()``: :func:`app.files.session_zip.import_zip` for an upload,
    :func:`learner.session.load_session` for a folder; within :mod:`learner.limits`);
 2. refuses demonstrations implausible for a hand-guided motion (positions in mm, time in ms:
-   :func:`learner.plausibility.check_demonstrations`);
+   :func:`learner.plausibility.check_demonstrations`), and a session that mixes scenes (a
+   demonstration recorded on another scene than the session's, or on two: :func:`one_scene`;
+   a session belongs to one scene, issue 25);
 3. finds each one's in-contact phase and learns from the kept ones with the Learn tab's settings
    (:func:`app.studio.learning.learned`, and draws the θ histogram the tab will show); a session
    that cannot be learned from is still loaded, with the reason (except a unit mistake, which
@@ -31,7 +33,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Callable
 
-from learner.errors import ComplyError, ImplausibleError
+from learner.errors import ComplyError, FileFormatError, ImplausibleError
 
 from .demo_store import claim_working_folder, safe_contact_mask
 from .intents import Intent, Kind, LearnSettings, ReadFailed, SessionRead
@@ -49,6 +51,36 @@ class SessionReading:
         return self.thread.is_alive()
 
 
+def demo_scene(demo) -> str | None:
+    """The scene a demonstration says it was recorded on: ``scene`` in its metadata (``comply
+    teach``, the studio), or, in a studio recording from before it wrote ``scene``, the scene
+    dict's ``name``; None when it does not say."""
+    from scenes.registry import SCENES
+
+    meta = demo.meta
+    if isinstance(meta.get("scene"), str):
+        return meta["scene"]
+    legacy = meta.get("name")
+    return legacy if isinstance(legacy, str) and legacy in SCENES else None
+
+
+def one_scene(source: str, scene: str | None, demos) -> None:
+    """Refuse (one line) a session whose demonstrations say they were recorded on another scene
+    than the session's ``scene``, or on more than one."""
+    expected = scene
+    for d in demos:
+        got = demo_scene(d)
+        if got is None:
+            continue
+        if expected is None:
+            expected = got
+        elif got != expected:
+            raise FileFormatError(
+                f"{source}: mixes scenes: {d.name} was recorded on {got}, the session is "
+                f"{expected}'s; a session holds one scene's demonstrations (load the other "
+                "scene's demonstrations as a session of their own)")
+
+
 def read_session(read: Callable, source: str, verb: str, list_label: str | None,
                  settings: LearnSettings, sessions_dir: Path, world_scene: dict) -> SessionRead:
     """Steps 1-4 of the module docstring, in the calling thread; ComplyError on a bad input."""
@@ -60,6 +92,8 @@ def read_session(read: Callable, source: str, verb: str, list_label: str | None,
     if not demos:
         raise ComplyError(f"{source}: the session holds no demonstrations")
     check_demonstrations(demos)
+    named = session.scene.get("name") if isinstance(session.scene, dict) else None
+    one_scene(source, named if isinstance(named, str) else None, demos)
     kept = [bool(k) for k in session.kept]
     masks = [safe_contact_mask(d) for d in demos]
     usable = [d for d, k, m in zip(demos, kept, masks) if k and m.any()]

@@ -88,6 +88,18 @@ class SavePrompt:
     why: str  # "is already saved", "is a shipped example and is read-only", ...
 
 
+@dataclass(frozen=True)
+class SessionPrompt:
+    """A new session waiting for the tab that asked to confirm it (its demonstrations are not
+    saved under a name): on ``scene`` (the scene picker's choice, or the scene as it is for New
+    session) with ``friction``; ``question`` is what the dialog says."""
+
+    client: Any
+    scene: str
+    friction: float
+    question: str
+
+
 @dataclass(slots=True)
 class RateCounter:
     """Frames drawn and simulated seconds per wall second, over windows of 1 s."""
@@ -149,8 +161,9 @@ class StudioState:
     theta_batches: tuple[float, ...] = ()  # θ over batches of 4 (the histogram, Fig. 5)
     learning: Learning | None = None  # the learn under way off the loop (the button is busy)
     learn_queued: LearnRequest | None = None  # a RELEARN asked meanwhile: it runs next
-    export_message: str = ""  # the export block's last result
+    export_message: str = ""  # the export block's last download (of the current spec), or why not
     last_controller_export: bytes | None = None  # the latest controller zip (tests, tools)
+    last_spec_export: bytes | None = None  # the latest spec JSON download (tests, tools)
     # ---- Replay -----------------------------------------------------------------------------
     replay: ActiveReplay | None = None
     outcomes: list[ReplayOutcome] = field(default_factory=list)
@@ -165,3 +178,11 @@ class StudioState:
     last_export: bytes | None = None  # the latest exported zip (tests, tools)
     save_prompt: SavePrompt | None = None  # a Save waiting for "overwrite?" to be answered
     reading: SessionReading | None = None  # a Load or Import read off the loop
+    session_prompt: SessionPrompt | None = None  # a new session waiting for "start it?"
+
+    def adopt_spec(self, spec: Any, theta_batches=()) -> None:
+        """``spec`` (None: none) is now the current one: the Learn tab redraws it, and what the
+        export block downloaded of the old one is no longer shown as if current."""
+        self.spec, self.theta_batches = spec, tuple(theta_batches)
+        self.export_message = ""
+        self.dirty |= {Panel.LEARN, Panel.EXPORT}

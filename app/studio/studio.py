@@ -43,7 +43,8 @@ from app.palette import CYAN, GOAL
 from learner.errors import ComplyError
 from learner.formats.limits import DEFAULT_LIMITS, Limits
 
-from . import guard, hand, hand_moves, phase_marks, recording, recovery, replays, value_check
+from . import (guard, hand, hand_moves, phase_marks, recording, recovery, replays, session_start,
+               value_check)
 from .camera import aim_camera
 from .demo_store import working_store
 from .draw.mujoco_geoms import MjDrawing
@@ -190,12 +191,15 @@ class Studio:
         return list(self.server.get_clients().values())
 
     # ---- the world changes (loop thread) ------------------------------------------------------
-    def rebuild_world(self, scene: str, **params) -> None:
+    def rebuild_world(self, scene: str, new_session: bool = False, **params) -> None:
         """A new world (scene or its parameters changed); a recording under way is saved first,
-        a replay under way ends. Called from the loop only."""
+        a replay under way ends; with ``new_session`` a new session begins on it (a new scene).
+        Called from the loop only."""
         new = self.world_factory(scene, **params)  # SceneError: nothing changes
         self.end_activity()
         self.state.world = new
+        if new_session:
+            session_start.begin_session(self)
         self.state.store.scene = new.scene_dict()
         self.drawing.remove()
         self.drawing = MjDrawing(self.server.scene, new.model)
@@ -206,14 +210,15 @@ class Studio:
         self.overlays.goal.set(new.goal()[None], np.array([GOAL]))
         replays.clear(self)  # the outcomes were of the old world
 
-    def change_scene(self, name: str, friction: float) -> None:
+    def change_scene(self, name: str, friction: float, new_session: bool = False) -> None:
         """A new fixture with ``friction`` and the scene's default tilt (the scene picker, a
-        session load); a recording under way is saved first; every tab looks at it."""
+        session load); a recording under way is saved first; with ``new_session`` a new session
+        begins on it (:mod:`app.studio.session_start`); every tab looks at it."""
         params = {"friction": float(friction)}
         defaults = scene_defaults(name)
         if "tilt_deg" in defaults:
             params["tilt_deg"] = float(defaults["tilt_deg"])
-        self.rebuild_world(name, **params)
+        self.rebuild_world(name, new_session=new_session, **params)
         self._scene_defaults_to_state()
         self.state.dirty |= {Panel.WORLD, Panel.LEARN}  # the picker, the tilt; the spec's origin
         for client in self.clients():  # a new fixture: look at it

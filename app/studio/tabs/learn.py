@@ -350,8 +350,7 @@ def on_learned(studio: StudioPort, intent: Intent) -> None:
     if not _answers_the_learn_under_way(studio, r.job):
         return
     s = studio.state
-    s.spec, s.theta_batches = r.spec, r.theta_batches
-    s.dirty.add(Panel.LEARN)
+    s.adopt_spec(r.spec, r.theta_batches)  # the export block's line is about this one now
     if r.announce:
         studio.notify("Learned", learned_message(r.spec, r.n_kept), client=intent.client)
     _next_queued(studio)

@@ -1,5 +1,10 @@
-"""The Sessions tab: save and load folders in ``sessions/`` (the shipped examples listed first),
-Export zip (a download) and Import zip (an upload).
+"""The Sessions tab: New session, save and load folders in ``sessions/`` (the shipped examples
+listed first), Export zip (a download) and Import zip (an upload).
+
+A session belongs to one scene (:mod:`app.studio.session_start`): New session, like changing
+the scene, starts an empty one (asking first, in a dialog, when the current one has
+demonstrations not saved under a name); a loaded session brings its own scene, and one whose
+demonstrations were recorded on different scenes is refused (:mod:`app.studio.session_reader`).
 
 Load session and Import zip are read, checked and learned off the loop thread
 (:mod:`app.studio.session_reader`); the result comes back as an intent, so a bad folder or upload
@@ -14,14 +19,14 @@ Python (no tab to ask) goes to the free name NAME-2 and says so. A name is one f
 :func:`checked_name` refuses an empty name, more than :data:`MAX_NAME_CHARS` characters, a path
 ('/', '\\', '..'), a leading '.', control characters or NUL.
 
-Intents: SAVE, SAVE_ANSWER, SESSION_PICKED, LOAD, EXPORT, IMPORT, UPLOAD_REFUSED, SESSION_READ,
-READ_FAILED.
+Intents: NEW_SESSION, SESSION_ANSWER, SAVE, SAVE_ANSWER, SESSION_PICKED, LOAD, EXPORT, IMPORT,
+UPLOAD_REFUSED, SESSION_READ, READ_FAILED.
 """
 
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import viser
@@ -31,13 +36,14 @@ from app.files.session_zip import export_zip, import_zip
 from learner.errors import ComplyError
 from learner.formats.limits import refuse, size_text
 
-from .. import replays, session_reader
+from .. import downloads, session_reader, session_start
 from ..demo_store import DemoStore
-from ..intents import (Intent, Kind, ReadFailed, SaveAnswer, SessionChoice, SessionName,
-                       SessionRead, Upload, UploadRefused)
+from ..dialog import Dialog, open_modal
+from ..intents import (Intent, Kind, ReadFailed, SaveAnswer, SessionAnswer, SessionChoice,
+                       SessionName, SessionRead, Upload, UploadRefused)
 from ..port import StudioPort, Wiring
 from ..session_list import is_example, is_session, refresh_session_list
-from ..state import Panel, SavePrompt, StudioState
+from ..state import Panel, SavePrompt, SessionPrompt, StudioState
 from ..widgets import assign
 from ..world_link import scene_names
 
@@ -48,6 +54,7 @@ MAX_NAME_CHARS = 64
 
 @dataclass
 class SessionsPanel:
+    new: viser.GuiButtonHandle
     name: viser.GuiTextHandle
     save: viser.GuiButtonHandle
     saved: viser.GuiDropdownHandle
@@ -55,11 +62,14 @@ class SessionsPanel:
     export: viser.GuiButtonHandle
     upload: viser.GuiUploadButtonHandle
     info: viser.GuiMarkdownHandle
-    prompt: SavePrompt | None = None  # the state's prompt the open dialog shows
-    dialog: object = None  # its viser modal, or None
+    save_dialog: Dialog = field(default_factory=Dialog)  # "NAME exists" (state.save_prompt)
+    session_dialog: Dialog = field(default_factory=Dialog)  # "new session?" (.session_prompt)
 
 
 def build(gui: viser.GuiApi, state: StudioState) -> SessionsPanel:
+    new = gui.add_button("New session", icon=viser.Icon.FILE_PLUS, color="gray",
+                         hint="An empty session on this scene (changing the scene starts one "
+                              "too). The current one stays on disk, in the list below.")
     name = gui.add_text("Session name", initial_value="my-session")
     save = gui.add_button("Save session", icon=viser.Icon.DEVICE_FLOPPY)
     saved = gui.add_dropdown("Saved / example sessions", options=(NO_SESSION,),
@@ -69,11 +79,12 @@ def build(gui: viser.GuiApi, state: StudioState) -> SessionsPanel:
                             hint="Session + learned spec + a Rerun .rrd of demos and replays.")
     upload = gui.add_upload_button("Import zip", icon=viser.Icon.UPLOAD, mime_type=".zip")
     info = gui.add_markdown("")
-    return SessionsPanel(name, save, saved, load, export, upload, info)
+    return SessionsPanel(new, name, save, saved, load, export, upload, info)
 
 
 def wire(panel: SessionsPanel, wiring: Wiring) -> None:
     submit = wiring.submit
+    panel.new.on_click(lambda e: submit(Intent(Kind.NEW_SESSION, client=e.client)))
     panel.save.on_click(lambda e: submit(Intent(Kind.SAVE, SessionName(panel.name.value),
                                                 e.client)))
     panel.load.on_click(lambda e: submit(Intent(Kind.LOAD, SessionChoice(panel.saved.value),
@@ -95,40 +106,39 @@ def show(panel: SessionsPanel, studio: StudioPort) -> None:
     assign(panel.saved, "value", value)
     assign(panel.saved, "options", names)
     assign(panel.info, "content", s.sessions_message)
-    if panel.prompt is not s.save_prompt:  # the "NAME exists" dialog follows the state
-        if panel.dialog is not None:
-            try:
-                panel.dialog.close()
-            except Exception:  # its tab closed meanwhile
-                pass
-        panel.dialog = None if s.save_prompt is None else _open_dialog(studio, s.save_prompt)
-        panel.prompt = s.save_prompt
+    panel.save_dialog.follow(s.save_prompt, lambda p: _save_dialog(studio, p))
+    panel.session_dialog.follow(s.session_prompt, lambda p: _session_dialog(studio, p))
 
 
 def draw(panel: SessionsPanel, studio: StudioPort, frame: int) -> None:
     """Nothing of the Sessions tab moves between redraws."""
 
 
-def _open_dialog(studio: StudioPort, prompt: SavePrompt):
+def _save_dialog(studio: StudioPort, prompt: SavePrompt):
     """The modal asking what to do with a name that exists, in the tab that asked."""
-    gui = prompt.client.gui
     submit = studio.submit
 
     def answer(choice: str):
         return lambda e: submit(Intent(Kind.SAVE_ANSWER,
                                        SaveAnswer(prompt.name, choice, prompt.new_name), e.client))
-    try:
-        modal = gui.add_modal(f"“{prompt.name}” exists")
-        with modal:
-            gui.add_markdown(f"`{prompt.name}` {prompt.why}."
-                             + (" Overwrite it?" if prompt.can_overwrite else ""))
-            if prompt.can_overwrite:
-                gui.add_button("Overwrite", color="red").on_click(answer("overwrite"))
-            gui.add_button(f"Save as {prompt.new_name}", color="green").on_click(answer("new"))
-            gui.add_button("Cancel").on_click(answer("cancel"))
-    except Exception:  # the tab closed before the dialog could open: nothing is saved
-        return None
-    return modal
+    buttons = ([("Overwrite", "red", answer("overwrite"))] if prompt.can_overwrite else []) + [
+        (f"Save as {prompt.new_name}", "green", answer("new")), ("Cancel", None, answer("cancel"))]
+    return open_modal(prompt.client, f"“{prompt.name}” exists",
+                      f"`{prompt.name}` {prompt.why}."
+                      + (" Overwrite it?" if prompt.can_overwrite else ""), buttons)
+
+
+def _session_dialog(studio: StudioPort, prompt: SessionPrompt):
+    """The modal asking whether to start a new session (on another scene, or New session)."""
+    submit = studio.submit
+
+    def answer(choice: str):
+        return lambda e: submit(Intent(Kind.SESSION_ANSWER, SessionAnswer(prompt.scene, choice),
+                                       e.client))
+    start = (f"New session on {prompt.scene}" if prompt.scene != studio.world.name
+             else "New session")
+    return open_modal(prompt.client, "Start a new session?", prompt.question,
+                      [(start, "green", answer("new")), ("Cancel", None, answer("cancel"))])
 
 
 # ---- the work (loop thread) -----------------------------------------------------------------
@@ -194,6 +204,7 @@ def save_as(studio: StudioPort, name: str, client, overwrite: bool = False, note
     save_session_folder(folder, studio.world.scene_dict(), s.store.demos, specs=specs,
                         kept=s.store.kept, meta={"saved_by": "comply studio"},
                         overwrite=overwrite)
+    s.store.mark_saved()
     refresh_session_list(studio, select=folder.name)
     s.sessions_message = f"Saved {len(s.store.demos)} demonstrations to `{folder}`.{note}"
     studio.notify("Saved", f"{folder}{note}", client=client)
@@ -263,20 +274,25 @@ def on_session_picked(studio: StudioPort, intent: Intent) -> None:
 
 
 def on_export(studio: StudioPort, intent: Intent) -> None:
+    """The session as a zip: its folder, spec.json and a Rerun recording (a download)."""
     s = studio.state
-    if not s.store.demos:
-        raise ComplyError("nothing to export: record or load demonstrations first")
-    data = export_zip(studio.world.scene_dict(), s.store.demos, kept=s.store.kept, spec=s.spec,
-                      replays=[(o.trajectory_m, o.success) for o in s.outcomes],
-                      meta={"exported_by": "comply studio"}, contacts=s.store.masks,
-                      origin=studio.world.goal())
-    name = folder_for(studio, intent.payload.name).name + ".zip"
-    s.last_export = data
-    client = intent.client
-    for c in [client] if client is not None else studio.clients():
-        c.send_file_download(name, data, save_immediately=True)
-    s.sessions_message = f"Exported `{name}` ({len(data) // 1024} kB)."
-    s.dirty.add(Panel.SESSIONS)
+
+    def make() -> downloads.Made:
+        if not s.store.demos:
+            raise ComplyError("nothing to export: record or load demonstrations first")
+        name = folder_for(studio, intent.payload.name).name + ".zip"  # a name, checked
+        data = export_zip(studio.world.scene_dict(), s.store.demos, kept=s.store.kept,
+                          spec=s.spec, replays=[(o.trajectory_m, o.success) for o in s.outcomes],
+                          meta={"exported_by": "comply studio"}, contacts=s.store.masks,
+                          origin=studio.world.goal())
+        return name, data, (f"Exported `{name}` ({len(data) // 1024} kB: {len(s.store.demos)} "
+                            f"demonstrations on {studio.world.name}"
+                            + (", the spec" if s.spec is not None else "") + ").")
+
+    def status(line: str) -> None:
+        s.sessions_message = line
+        s.dirty.add(Panel.SESSIONS)
+    s.last_export = downloads.offer(studio, intent.client, "the session zip", make, status)
 
 
 def on_import(studio: StudioPort, intent: Intent) -> None:
@@ -304,13 +320,10 @@ def on_session_read(studio: StudioPort, intent: Intent) -> None:
     scene = r.scene.get("name") if isinstance(r.scene, dict) else None
     if isinstance(scene, str) and scene != studio.world.name and scene in scene_names():
         studio.change_scene(scene, studio.world.params["friction"])
+    session_start.forget_session(studio)  # what belonged to the old session goes
     s.store = DemoStore.adopt(r.folder, r.scene, r.demos, r.kept, r.masks)
-    s.spec, s.theta_batches = r.spec, r.theta_batches
-    s.learning = s.learn_queued = None  # a learn of the old session's demonstrations is void
+    s.adopt_spec(r.spec, r.theta_batches)
     s.selected_demo = r.demos[-1].name if r.demos else None
-    s.teach_message = "Not recording."  # what belonged to the old session goes
-    replays.clear(studio)
-    s.dirty |= {Panel.TEACH, Panel.LEARN, Panel.SESSIONS}
     refresh_session_list(studio, select=r.list_label)
     note = f" ({r.note})" if r.note else ""
     shown = r.list_label or r.source
@@ -330,7 +343,19 @@ def on_read_failed(studio: StudioPort, intent: Intent) -> None:
     raise ComplyError(p.message)
 
 
-HANDLERS = {Kind.SAVE: on_save, Kind.SAVE_ANSWER: on_save_answer,
+def on_new_session(studio: StudioPort, intent: Intent) -> None:
+    """An empty session on this scene (asked first when demonstrations are unsaved)."""
+    session_start.ask_or_start(studio, studio.world.name, studio.world.params["friction"],
+                               intent.client)
+
+
+def on_session_answer(studio: StudioPort, intent: Intent) -> None:
+    a: SessionAnswer = intent.payload
+    session_start.answer(studio, a.scene, a.choice)
+
+
+HANDLERS = {Kind.NEW_SESSION: on_new_session, Kind.SESSION_ANSWER: on_session_answer,
+            Kind.SAVE: on_save, Kind.SAVE_ANSWER: on_save_answer,
             Kind.SESSION_PICKED: on_session_picked, Kind.LOAD: on_load, Kind.EXPORT: on_export,
             Kind.IMPORT: on_import, Kind.UPLOAD_REFUSED: on_upload_refused,
             Kind.SESSION_READ: on_session_read, Kind.READ_FAILED: on_read_failed}

@@ -6,9 +6,11 @@ Contact is shown as the learner reads it, from the force (|f| above 2 N, below 1
 hysteresis of :class:`learner.segmentation.SegmentationConfig`), and, labelled apart, as the
 simulator knows it (a touching geom), which a real robot would not have.
 
-Intents: SCENE (a new fixture, with its default tilt), WORLD_PARAMS (friction or tilt: the world
-is rebuilt), PAUSE, STEP, RESET, XRAY, FRAME. The demonstrations are kept across a rebuild, so one
-can be re-run in the changed world; the replay outcomes of the old world are cleared.
+Intents: SCENE (a new fixture, with its default tilt, and a new session: a session belongs to one
+scene, :mod:`app.studio.session_start`; asked first in a dialog when the current session has
+demonstrations not saved under a name), WORLD_PARAMS (friction or tilt: the world is rebuilt, the
+session and its demonstrations kept, so one can be re-run in the changed world; the replay
+outcomes of the old world are cleared), PAUSE, STEP, RESET, XRAY, FRAME.
 """
 
 from __future__ import annotations
@@ -18,7 +20,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import viser
 
-from .. import hand_moves
+from learner.errors import ComplyError
+
+from .. import hand_moves, session_start
 from ..camera import aim_camera
 from ..intents import Intent, Kind, Pause, SceneChoice, Toggle, WorldParams
 from ..orientation import tilt_deg
@@ -166,9 +170,13 @@ def draw(panel: WorldPanel, studio: StudioPort, frame: int) -> None:
 
 # ---- handlers (run in the loop thread) ------------------------------------------------------
 def on_scene(studio: StudioPort, intent: Intent) -> None:
+    """Another scene: a new session on it (asked first when demonstrations are unsaved)."""
     p: SceneChoice = intent.payload
-    if p.name != studio.world.name:
-        studio.change_scene(p.name, p.friction)
+    if p.name == studio.world.name:
+        return
+    if p.name not in scene_names():
+        raise ComplyError(f"scene: expected one of {', '.join(scene_names())}, got {p.name!r}")
+    session_start.ask_or_start(studio, p.name, p.friction, intent.client)
 
 
 def on_params(studio: StudioPort, intent: Intent) -> None:
