@@ -102,8 +102,8 @@ def test_a_real_mouse_drag_moves_the_arm_and_records_a_demonstration(page, studi
     tool_before = studio.world.tool_position()
     from app.studio.hand import HAND_GIZMO_SCALE
 
-    # 60% along the gizmo's z arrow, which points down (the gizmo is turned: app.studio.hand)
-    grip = hand + np.array([0.0, 0.0, -0.6 * HAND_GIZMO_SCALE])
+    # 60% along the gizmo's z arrow, which points up along the pen (app.studio.hand)
+    grip = hand + np.array([0.0, 0.0, 0.6 * HAND_GIZMO_SCALE])
     u0, v0 = project(cam, grip)
     u1, v1 = project(cam, grip + np.array([0.0, 0.0, -0.12]))
     page.mouse.move(u0, v0)

@@ -122,7 +122,7 @@ def test_turning_the_rings_moves_the_springs_orientation_anchor_and_the_peg_foll
     from app.studio.tabs.world import Readouts, format_readouts
     text = format_readouts(Readouts(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), 0.0,
                                     hand_torque_Nm=np.array([0.3, 0.4, 0.0]), tilt_deg=9.5))
-    assert "|τ| **0.50 N·m**" in text and "9.5°" in text
+    assert "|τ| <b>0.50 N·m</b>" in " ".join(text) and "9.5°" in " ".join(text)
 
 
 def test_translation_only_ignores_the_gizmos_orientation(funnel):

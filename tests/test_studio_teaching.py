@@ -74,9 +74,30 @@ def test_the_readouts_give_the_tip_the_goal_and_contact_read_from_the_force(stud
     teach_one(studio, rest_s=0.5)
     studio.draw()
     text = studio.gui.world.readouts.content
-    assert "from the goal" in text and "**in contact**" in text and "simulator: touching" in text
+    assert "from the goal" in text and "<b>in contact</b>" in text and "simulator: touching" in text
     d = studio.world.goal_distance(studio.world.tool_position())
-    assert f"**{1e3 * d:.1f} mm** from the goal" in text
+    assert f"<b>{1e3 * d:.1f} mm</b> from the goal" in text
+
+
+def test_the_readouts_box_has_one_place_and_height_whatever_the_values():
+    """The box is fixed over the scene (out of the panel's flow: no button below it moves), and
+    always holds the same number of one-line rows, whatever the values say (issue 25)."""
+    import re
+
+    from app.studio import hud
+    from app.studio.tabs.world import Readouts, format_readouts
+    big = np.array([1234.5, -999.9, 88.8])
+    cases = [None,
+             Readouts(np.zeros(3), np.zeros(3), np.zeros(3)),
+             Readouts(big, big, big, tip_m=big, goal_distance_m=12.345, contact_by_force=True,
+                      contact_simulator=True, hand_torque_Nm=big, tilt_deg=123.4)]
+    for r in cases:
+        html = hud.box(["<b>Comply</b> · a scene with a long title · teaching"]
+                       + format_readouts(r))
+        assert html.startswith('<div id="comply-readouts" style="position:fixed;')
+        assert "pointer-events:none" in html and f"height:{hud.LINES * hud.LINE_PX}px" in html
+        rows = re.findall(r'<div style="height:18px;white-space:nowrap;overflow:hidden', html)
+        assert len(rows) == hud.LINES, html
 
 
 def test_xray_draws_the_fixture_see_through_and_back(studio):

@@ -105,7 +105,7 @@ def browser_latency(page, studio, frames: list[float], n_steps: int = 10):
     from app.studio.hand import HAND_GIZMO_SCALE
 
     hand = np.array(studio.hand.gizmo.position, dtype=float)
-    grip = hand + np.array([0.0, 0.0, -0.6 * HAND_GIZMO_SCALE])  # the z arrow points down
+    grip = hand + np.array([0.0, 0.0, 0.6 * HAND_GIZMO_SCALE])  # the z arrow, up along the pen
     u0, v0 = project(client.camera, grip)
     u1, v1 = project(client.camera, grip + np.array([0.0, 0.0, -0.10]))
     watcher = Watcher(studio)

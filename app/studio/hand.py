@@ -1,17 +1,21 @@
 """The teacher's hand in the scene: a translation gizmo whose position is the anchor of the
-virtual spring, and the tool itself as a second handle. Their callbacks only submit intents
-(ANCHOR, TOOL_DRAG, TOOL_CLICK, HAND_REFUSED); what those do is :mod:`app.studio.hand_moves`.
+virtual spring, and the wrist above the tool as a second handle. Their callbacks only submit
+intents (ANCHOR, TOOL_DRAG, TOOL_CLICK, HAND_REFUSED); what those do is :mod:`app.studio.
+hand_moves`.
 
-**Handles that do what they show.** The gizmo sits at the anchor turned half a turn about x
-(:data:`GIZMO_WXYZ`): its blue z arrow points down, the way a push goes, and every arrow and plane
-lies below or beside the tip, never over the arm. Turned the usual way its z arrow ran up through
-the pen, the sensor and the wrist; those meshes are draggable and nearer to the camera, so a grab
-on the arrowhead took the wrist's camera-facing drag plane instead of the arrow and moved the hand
-18-24° off vertical toward the camera (measured with a real mouse in headless Chromium; hovering
-there lit nothing, because only clickable meshes get an outline). The tool (pen, sensor, wrist)
-can be grabbed and dragged: the anchor follows the pointer on a plane facing the camera through
-the grab point, offset so the grab starts with the spring at rest; hovering the tool outlines it
-(it is clickable: a click lets go, the anchor jumps to the tip and the spring goes slack).
+**Handles that do what they show, in the world's colours.** The gizmo sits at the anchor in the
+world's axes (:data:`app.studio.orientation.GIZMO_WXYZ`): red along +x, green along +y, blue along
++z, as the nudges and the readouts name them (issue 25; turned half a turn about x, as it was
+for issue 9, its green arrow pointed along -y and the "+y" nudge moved against it). Its blue arrow
+runs up along the pen, drawn over it (``depth_test=False``), and ends below the force sensor
+(:data:`HAND_GIZMO_SCALE`): the pen itself is not a handle, so a grab anywhere on that arrow takes
+the arrow. (Issue 9 measured why it must not be one: the pen, the sensor and the wrist are nearer
+the camera than an arrow inside them, viser gives the pointer to the nearest handle, and a grab
+on the arrowhead took the wrist's camera-facing drag instead, 18-24° off vertical.) The force
+sensor and the wrist above it (:data:`app.studio.studio.TOOL_BODIES`) can be grabbed and dragged:
+the anchor follows the pointer on a plane facing the camera through the grab point, offset so the
+grab starts with the spring at rest; hovering them outlines them (they are clickable: a click
+lets go, the anchor jumps to the tip and the spring goes slack).
 
 The gizmo lives in the shared scene, so every tab sees it. One tab drives at a time: the first
 whose drag starts owns the hand until its drag ends or it disconnects; drags from other tabs are
@@ -30,8 +34,10 @@ import viser
 from .intents import HandMove, Intent, Kind, ToolDrag, quat4, vec3
 from .orientation import GIZMO_WXYZ
 
-HAND_GIZMO_SCALE = 0.12  # [m]
-#: The hand's label, in the gizmo's (turned) frame: beside the tip, clear of arrows and pen.
+#: [m] the arrows' length: the blue one, up along the pen, ends 3.5 cm below the force sensor
+#: (the pen is 13.5 cm long), so that no handle lies in front of it from the default view
+HAND_GIZMO_SCALE = 0.10
+#: The hand's label, in the gizmo's frame: beside the tip, below it, clear of arrows and pen.
 LABEL_LOCAL_M = (0.045, -0.02, -0.02)
 
 

@@ -59,9 +59,7 @@ def set_anchor(studio: StudioPort, wanted, gizmo_shows=None) -> np.ndarray:
     studio.world.set_anchor(anchor)
     if gizmo_shows is None or not np.allclose(anchor, gizmo_shows, atol=1e-6):
         studio.hand.move_to(anchor)
-    if s.placing_start:
-        s.placing_start = False
-        s.dirty |= {Panel.REPLAY, Panel.TEACH}
+    s.place_start(False)
     return anchor
 
 

@@ -1,12 +1,14 @@
 """The gizmos' orientation and the tool's: one place for the frame of the studio's handles.
 
-Both gizmos (the hand's and the replay start's) are drawn turned half a turn about x
-(:data:`GIZMO_WXYZ`, w, x, y, z): their blue z arrow points down, the way a push goes. The tool
-pointing straight down is :data:`scenes.frames.R_TOOL_DOWN` (flange z down, flange y along y),
-which is the gizmo's frame turned half a turn about its own z. So a gizmo at ``R_gizmo`` asks for
-the tool at ``R_gizmo @ GIZMO_TO_TOOL`` and a tool at ``R_tool`` is shown by the gizmo at
-``R_tool @ GIZMO_TO_TOOLᵀ``: the gizmo at rest asks for the tool pointing down, and a turn of the
-rings by some rotation about a world axis turns the tool by the same rotation about the tip.
+Both gizmos (the hand's and the replay start's) are drawn in the world's own axes
+(:data:`GIZMO_WXYZ`, w, x, y, z, the identity): the red arrow points along +x, the green along +y,
+the blue along +z, as the nudges, the readouts and viser's small axes in the corner name them
+(issue 25: turned half a turn about x, the green arrow pointed along -y and the "+y" nudge moved
+against it). The tool pointing straight down is :data:`scenes.frames.R_TOOL_DOWN` (flange z down,
+flange y along y), so a gizmo at ``R_gizmo`` asks for the tool at ``R_gizmo @ GIZMO_TO_TOOL`` and a
+tool at ``R_tool`` is shown by the gizmo at ``R_tool @ GIZMO_TO_TOOLᵀ``: the gizmo at rest asks for
+the tool pointing down, and a turn of the rings by some rotation about a world axis turns the tool
+by the same rotation about the tip.
 
 A start's tilt is roll, pitch, yaw [deg] about the world x, y, z axes (applied in that order)
 from pointing straight down, as ``comply replay --start-rpy`` takes it
@@ -20,9 +22,9 @@ from scipy.spatial.transform import Rotation
 
 from scenes.frames import R_TOOL_DOWN, mat_to_quat_wxyz, quat_wxyz_to_mat
 
-#: Half a turn about x (w, x, y, z): local z points down, local y along -y, local x along x.
-GIZMO_WXYZ = (0.0, 1.0, 0.0, 0.0)
-#: The tool's frame in the gizmo's: half a turn about the gizmo's z (R_gizmo0ᵀ R_TOOL_DOWN).
+#: The world's axes (w, x, y, z): the gizmo's red, green and blue arrows along +x, +y, +z.
+GIZMO_WXYZ = (1.0, 0.0, 0.0, 0.0)
+#: The tool's frame in the gizmo's at rest (R_gizmo0ᵀ R_TOOL_DOWN: the tool pointing down).
 GIZMO_TO_TOOL = quat_wxyz_to_mat(GIZMO_WXYZ).T @ R_TOOL_DOWN
 
 

@@ -180,6 +180,15 @@ class StudioState:
     reading: SessionReading | None = None  # a Load or Import read off the loop
     session_prompt: SessionPrompt | None = None  # a new session waiting for "start it?"
 
+    def place_start(self, on: bool) -> None:
+        """The replay-start gizmo shown instead of the hand's (``on``), or the hand's again; the
+        panels that show it redraw: the Teach tab's note, the Replay tab's checkbox, and the
+        learned spec's arrows, which step aside meanwhile so the start gizmo is not hidden
+        among them."""
+        if bool(on) != self.placing_start:
+            self.placing_start = bool(on)
+            self.dirty |= {Panel.REPLAY, Panel.TEACH, Panel.LEARN}
+
     def adopt_spec(self, spec: Any, theta_batches=()) -> None:
         """``spec`` (None: none) is now the current one: the Learn tab redraws it, and what the
         export block downloaded of the old one is no longer shown as if current."""

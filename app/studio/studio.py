@@ -67,7 +67,9 @@ VEL_M_PER_M_PER_S = 2.0  # arrow display scale [m per m/s]
 #: torque arrow display scale [m per N·m]: the loose grip's 0.35 N·m at a 10° lag is 35 mm, a
 #: peg's 1 N·m against the hole's edge 10 cm
 TORQUE_M_PER_NM = 0.1
-TOOL_BODIES = ("tool", "ft_sensor", "link7")  # dragging any of these pulls the spring
+#: dragging any of these pulls the spring; not the pen ("tool"), along which the gizmo's blue
+#: arrow runs (a handle in front of the arrow would take its grabs: app/studio/hand.py)
+TOOL_BODIES = ("ft_sensor", "link7")
 FIXTURE_BODIES = ("fixture",)  # what X-ray fixture draws see-through
 EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "sessions"
 
@@ -130,8 +132,8 @@ class Studio:
         self.overlays.goal.set(first_world.goal()[None], np.array([GOAL]))
         self.hand = hand.Hand(self.server, first_world.tool_position(), self.submit)
         self.hand.attach_tool(self.drawing.nodes_of(TOOL_BODIES))
-        # turned like the hand's (its z arrow down, clear of the pen above the opening); its
-        # rotation rings (a rotational scene) tilt the start
+        # in the world's axes like the hand's (red +x, green +y, blue +z); its rotation rings
+        # (a rotational scene) tilt the start
         self.start_gizmo = self.server.scene.add_transform_controls(
             "/start_gizmo", scale=0.1, disable_rotations=not first_world.info.rotational,
             opacity=0.8, depth_test=False, position=first_world.default_start(),

@@ -112,13 +112,14 @@ def build(gui: viser.GuiApi, state: StudioState) -> LearnPanel:
                                       "d (the default, issue 19). paper: Eq. 9-11 as printed, the "
                                       "axes from Σ_c's eigenvectors (like comply learn "
                                       "--stiffness paper; docs/method.md).")
+    show_demo_arrows = gui.add_checkbox("Per-demo v_f, v_c arrows", initial_value=True)
+    show_ellipsoids = gui.add_checkbox("Σ_f, Σ_c ellipsoids", initial_value=True)
     learn = gui.add_button(LEARN_LABEL, color="green", icon=viser.Icon.BRAIN)
+    # the texts that grow after a learn come after every control of the learn itself
     theta = gui.add_markdown(NO_SPEC_TEXT)
     warnings = gui.add_markdown("")
     histogram = gui.add_image(theta_histogram_png((), DEFAULT_SETTINGS.theta_threshold, None),
                               label="θ over batches of 4", format="png")
-    show_demo_arrows = gui.add_checkbox("Per-demo v_f, v_c arrows", initial_value=True)
-    show_ellipsoids = gui.add_checkbox("Σ_f, Σ_c ellipsoids", initial_value=True)
     return LearnPanel(estimator, threshold, learn, theta, warnings, histogram, show_demo_arrows,
                       show_ellipsoids, v_des, dof, phases, stiffness)
 
@@ -177,7 +178,8 @@ def theta_markdown(spec) -> str:
         f"stiffness: {spec.stiffness_rule}  ",
         f"λ_c = {', '.join(f'{v:.2e}' for v in lam_c)}  ",
         f"λ_f = {', '.join(f'{v:.2e}' for v in lam_f)}  ",
-        f"d = ({d[0]:+.3f}, {d[1]:+.3f}, {d[2]:+.3f}), {tilt:.1f}° from straight down  ",
+        f"d (the red arrow, ending at the goal) = ({d[0]:+.3f}, {d[1]:+.3f}, {d[2]:+.3f}), "
+        f"{tilt:.1f}° from straight down; compliant axes: the green arrows, both ways  ",
         f"speed {1e3 * float(spec.speed):.1f} mm/s ({spec.speed_source}) · stiffness eig [N/m] = "
         f"{', '.join(f'{abs(v):.0f}' for v in np.sort(k))} · estimator {spec.estimator}",
     ] + rotational_lines(spec))
@@ -250,6 +252,10 @@ def show(panel: LearnPanel, studio: StudioPort) -> None:
            else theta_markdown(spec))
     assign(panel.warnings, "content", phase_marks.chain_warnings_markdown(
         s.spec, NO_WARNINGS_TEXT) if chain else warnings_markdown(spec))
+    if s.placing_start:  # the start gizmo shows: the spec's arrows step aside meanwhile
+        overlays.spec.hide()
+        overlays.demo_trails.hide()
+        return
     image = spec_histogram(spec, s.theta_batches)  # drawn off the loop, by the learn worker
     if panel.histogram.image is not image:  # viser encodes a PNG at every assignment
         panel.histogram.image = image

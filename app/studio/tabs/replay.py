@@ -70,11 +70,11 @@ class ReplayPanel:
 def build(gui: viser.GuiApi, state: StudioState) -> ReplayPanel:
     gui.add_markdown("**Replay** runs the learned impedance motion from the start (over the "
                      "middle of the opening unless moved). Tick **Move the start** to show its "
-                     "cyan gizmo and drag it elsewhere.")
+                     "gizmo (a cyan ball, arrows in the world's colours) and drag it elsewhere; "
+                     "the learned spec's arrows step aside meanwhile.")
     place = gui.add_checkbox("Move the start", initial_value=False,
                              hint="Shows the cyan start gizmo (the hand's gizmo hides meanwhile); "
                                   "on a rotational scene its rings tilt the start.")
-    start_pose = gui.add_markdown("")
     replay = gui.add_button("Replay", color="blue", icon=viser.Icon.PLAYER_PLAY)
     baseline = gui.add_checkbox("Stiff baseline", initial_value=False,
                                 hint="Replay with full stiffness on every axis, for comparison.")
@@ -82,8 +82,11 @@ def build(gui: viser.GuiApi, state: StudioState) -> ReplayPanel:
     spread_m = gui.add_slider("Start spread [m]", min=0.005, max=0.1, step=0.005,
                               initial_value=0.04)
     replay_many = gui.add_button("Replay from N random starts", icon=viser.Icon.GRID_DOTS)
-    outcome = gui.add_markdown(NO_REPLAY_TEXT)
     clear = gui.add_button("Clear outcome map", color="gray", icon=viser.Icon.ERASER)
+    # the texts that change (the start as it is dragged, a replay's progress) after every
+    # control, so that none of them moves under the pointer (issue 25)
+    start_pose = gui.add_markdown("")
+    outcome = gui.add_markdown(NO_REPLAY_TEXT)
     return ReplayPanel(place, replay, n_starts, spread_m, replay_many, baseline, outcome, clear,
                        start_pose)
 
@@ -190,9 +193,7 @@ def on_replay(studio: StudioPort, intent: Intent) -> None:
                                     p.start_rpy_deg)
     s.replay = ActiveReplay(run, p)
     s.replay_note = "Replaying…"
-    if s.placing_start:
-        s.placing_start = False
-        s.dirty.add(Panel.TEACH)
+    s.place_start(False)
     s.dirty.add(Panel.REPLAY)
 
 
@@ -218,10 +219,7 @@ def on_clear_map(studio: StudioPort, intent: Intent) -> None:
 def on_place_start(studio: StudioPort, intent: Intent) -> None:
     """Show the start gizmo (and hide the hand's), or put it away."""
     s = studio.state
-    on = bool(intent.payload.on) and s.recording is None
-    if on != s.placing_start:
-        s.placing_start = on
-        s.dirty.add(Panel.TEACH)  # it says where the hand's gizmo went
+    s.place_start(bool(intent.payload.on) and s.recording is None)
     s.dirty.add(Panel.REPLAY)
 
 

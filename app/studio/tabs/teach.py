@@ -53,7 +53,7 @@ STEPS = ("**How to teach** (a few minutes)\n\n"
          "2. Drag the hand down into the fixture: grab the **blue arrow under the pen** (or the "
          "pen itself) and pull it down. The spring pulls the tip after it; the walls guide it to "
          "the bottom (tick **X-ray fixture** above to see the tip inside).\n"
-         "3. Keep pushing a moment, then press **Stop**: the list below judges it.\n"
+         "3. Keep pushing a moment, then press **Stop**: the list below the buttons judges it.\n"
          "4. Lift the hand (the blue arrow, up), move it over another part of the opening (the "
          "red and green arrows) and repeat. With 4 good ones, go to **Learn**.")
 #: The nudge buttons: (label, axis, sign); keys J/L, K/I, PageDown/PageUp do the same.
@@ -94,10 +94,11 @@ def _empty_plot(gui: viser.GuiApi, title: str, labels: tuple[str, ...], colors: 
 
 
 def build(gui: viser.GuiApi, state: StudioState) -> TeachPanel:
+    """Every control above every text that changes (the message after Stop, the list), so
+    that no button moves when a text grows (issue 25): the steps, the hand (guiding, rotation,
+    nudges), Record and Stop, the picked demonstration's buttons, then the message, the list
+    and the plots."""
     gui.add_markdown(STEPS)
-    record = gui.add_button("Record", color="red", icon=viser.Icon.PLAYER_RECORD)
-    stop = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP, disabled=True)
-    message = gui.add_markdown("Not recording.")
     guiding = gui.add_dropdown("Guiding", options=MODES, initial_value=MODES[0],
                                hint="Like a robot's hand-guiding: where the hand may move. The "
                                     "gizmo shows only the handles the mode allows.")
@@ -106,16 +107,21 @@ def build(gui: viser.GuiApi, state: StudioState) -> TeachPanel:
                                      "scenes). with rotation: the gizmo's rings turn the tool, "
                                      "held loosely so the fixture can turn it too (peg-in-hole).")
     nudge = gui.add_button_group("Nudge", options=tuple(n[0] for n in NUDGES),
-                                 hint="Move the hand by one step (keys J/L, K/I, PageDown/PageUp).")
+                                 hint="Move the hand by one step along a world axis, the way the "
+                                      "gizmo's arrow of that colour points: x red, y green, z "
+                                      "blue (keys J/L, K/I, PageDown/PageUp).")
     nudge_step_mm = gui.add_number("Nudge step [mm]", initial_value=5.0, min=0.5, max=50.0,
                                    step=0.5)
-    demos = gui.add_markdown("No demonstrations yet.")
+    record = gui.add_button("Record", color="red", icon=viser.Icon.PLAYER_RECORD)
+    stop = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP, disabled=True)
     selected = gui.add_dropdown("Demonstration", options=(NO_DEMO,), initial_value=NO_DEMO)
     keep = gui.add_checkbox("Keep for learning", initial_value=True)
     rerun = gui.add_button("Re-run anchor path", icon=viser.Icon.REPEAT,
                            hint="Replay this demonstration's hand path in the current scene "
                                 "(e.g. after changing friction or tilt): a new demonstration.")
     delete = gui.add_button("Discard", icon=viser.Icon.TRASH, color="gray")
+    message = gui.add_markdown("Not recording.")
+    demos = gui.add_markdown("No demonstrations yet.")
     force_plot = _empty_plot(gui, "wrist force [N]", ("fx", "fy", "fz", "|f|"),
                              tuple(hex_color(c) for c in (RED, GREEN, BLUE, INK)), "N")
     speed_plot = _empty_plot(gui, "tool speed [m/s]", ("|v|", "contact"),
@@ -240,7 +246,7 @@ def show(panel: TeachPanel, studio: StudioPort) -> None:
     assign(panel.record, "disabled", recording)
     assign(panel.stop, "disabled", not recording)
     away = ("  \n*The hand's gizmo is away while the replay start is shown (Replay tab, Move the "
-            "start): press Record or drag the pen to get it back.*" if s.placing_start else "")
+            "start): press Record or drag the wrist to get it back.*" if s.placing_start else "")
     assign(panel.state, "content", s.teach_message + away)
     assign(panel.demos, "content", demo_table([d.name for d in store.demos], store.kept,
                                               store.verdicts))
@@ -304,9 +310,7 @@ def on_record(studio: StudioPort, intent: Intent) -> None:
     s = studio.state
     if s.recording is not None or s.replay is not None:
         return
-    if s.placing_start:  # teaching: the hand's gizmo again
-        s.placing_start = False
-        s.dirty |= {Panel.REPLAY, Panel.TEACH}
+    s.place_start(False)  # teaching: the hand's gizmo again
     start_recording(studio, s.store.next_name(), {})
 
 

@@ -1,6 +1,14 @@
-"""The always-visible top of the control panel: the status line, the scene picker, friction and
-tilt (funnels only), pause/step/reset, the view (X-ray fixture, Frame fixture), live readouts of
-the forces, the speed, the tip's position and distance to the goal, and contact.
+"""The always-visible part of the page: the readouts box over the scene's bottom-left corner
+(the status line, live readouts of the forces, the speed, the tip's position and distance to the
+goal, and contact), and on top of the control panel the view (X-ray fixture, Frame fixture), Reset
+arm and the world's settings (the scene picker, friction and tilt, funnels only; pause/step).
+
+The readouts box (:mod:`app.studio.hud`) has a fixed place and a fixed height, its lines never
+wrap, and it is not part of the panel's layout: the live values change 2.7 times a second, and
+when they sat above the buttons their changing line count moved Reset arm (and the rest of the
+panel) under the pointer, the panel's scroll took them out of view, and tooltips covered them
+(issue 25). The tip's position names its axes in the colours of the gizmo's arrows (x red, y
+green, z blue).
 
 Contact is shown as the learner reads it, from the force (|f| above 2 N, below 1 N it ends: the
 hysteresis of :class:`learner.segmentation.SegmentationConfig`), and, labelled apart, as the
@@ -22,7 +30,7 @@ import viser
 
 from learner.errors import ComplyError
 
-from .. import hand_moves, session_start
+from .. import hand_moves, hud, session_start
 from ..camera import aim_camera
 from ..intents import Intent, Kind, Pause, SceneChoice, Toggle, WorldParams
 from ..orientation import tilt_deg
@@ -38,7 +46,7 @@ NAME, TITLE, ICON, PANEL = "world", None, None, Panel.WORLD  # the top, above th
 class WorldPanel:
     """Handles of the world panel (:func:`build` creates them; :func:`show` writes them)."""
 
-    status: viser.GuiMarkdownHandle
+    readouts: viser.GuiHtmlHandle  # the readouts box: the status line and the live values
     scene: viser.GuiDropdownHandle
     friction: viser.GuiSliderHandle
     tilt: viser.GuiSliderHandle
@@ -47,7 +55,6 @@ class WorldPanel:
     reset: viser.GuiButtonHandle
     xray: viser.GuiCheckboxHandle
     frame: viser.GuiButtonHandle
-    readouts: viser.GuiMarkdownHandle
 
 
 @dataclass(frozen=True)
@@ -64,10 +71,10 @@ class Readouts:
 
 
 def build(gui: viser.GuiApi, state: StudioState) -> WorldPanel:
-    """The status line, the live readouts and the view on top; the world's settings in a folder
-    (closed at first, so that the Teach tab's buttons are in view)."""
-    status = gui.add_markdown("**Comply** · starting…")
-    readouts = gui.add_markdown(format_readouts(None))
+    """The readouts box (over the scene, out of the panel's flow), the view and Reset arm on
+    top; the world's settings in a folder (closed at first, so that the Teach tab's buttons are
+    in view)."""
+    readouts = gui.add_html(hud.box(["<b>Comply</b> · starting…"] + format_readouts(None)))
     xray = gui.add_checkbox("X-ray fixture", initial_value=False,
                             hint="Draw the fixture see-through, to watch the tip inside it.")
     frame = gui.add_button("Frame fixture", icon=viser.Icon.FOCUS_CENTERED, color="gray",
@@ -84,8 +91,7 @@ def build(gui: viser.GuiApi, state: StudioState) -> WorldPanel:
         paused = gui.add_checkbox("Pause physics", initial_value=False)
         step = gui.add_button("Step", hint="Advance the paused physics by one step.",
                               icon=viser.Icon.PLAYER_TRACK_NEXT)
-    return WorldPanel(status, scene_dd, friction, tilt, paused, step, reset, xray, frame,
-                      readouts)
+    return WorldPanel(readouts, scene_dd, friction, tilt, paused, step, reset, xray, frame)
 
 
 def wire(panel: WorldPanel, wiring: Wiring) -> None:
@@ -119,28 +125,33 @@ def show(panel: WorldPanel, studio: StudioPort) -> None:
     assign(panel.xray, "value", studio.state.xray)
 
 
-def format_readouts(r: Readouts | None) -> str:
-    """Live values as a few short lines."""
+def format_readouts(r: Readouts | None) -> list[str]:
+    """The live values as the readouts box's five lines (HTML, never more nor fewer: the box
+    keeps its height): forces and speed, the hand's torque (and the tool's tilt on a rotational
+    scene), the tip and its distance to the goal, contact as the learner reads it, and the
+    simulator's own flag."""
     if r is None:
-        return "hand — N · wrist — N · speed — m/s  \nhand torque |τ| — N·m"
+        return ["hand — N · wrist — N · speed — mm/s", "hand torque |τ| — N·m",
+                "tip — mm", "contact —", "simulator: —"]
     hn = float(np.linalg.norm(r.hand_N))
     wn = float(np.linalg.norm(r.wrist_N))
     sp = float(np.linalg.norm(r.velocity_m_per_s))
     tn = float(np.linalg.norm(r.hand_torque_Nm))
-    tilt = "" if r.tilt_deg is None else f" · tool tilted **{r.tilt_deg:.1f}°** from down"
-    lines = [f"hand (red) **{hn:.1f} N** · wrist (blue) **{wn:.1f} N** · "
-             f"speed (green) **{1e3 * sp:.0f} mm/s**",
-             f"hand torque (gold) |τ| **{tn:.2f} N·m**{tilt}"]
-    if r.tip_m is not None:
-        x, y, z = (1e3 * float(v) + 0.0 for v in np.round(r.tip_m, 3))
-        to_goal = ("" if r.goal_distance_m is None else
-                   f" · **{1e3 * r.goal_distance_m:.1f} mm** from the goal")
-        lines.append(f"tip ({x:.0f}, {y:.0f}, {z:.0f}) mm{to_goal}")
-        touch = ("**in contact**" if r.contact_by_force else "no contact")
-        sim = "touching" if r.contact_simulator else "not touching"
-        lines.append(f"{touch} (force {wn:.1f} N, learner's threshold {CONTACT_ON_N:g} N) · "
-                     f"simulator: {sim}")
-    return "  \n".join(lines)
+    tilt = "" if r.tilt_deg is None else f" · tool tilted <b>{r.tilt_deg:.1f}°</b> from down"
+    lines = [f"hand (red) <b>{hn:.1f} N</b> · wrist (blue) <b>{wn:.1f} N</b> · "
+             f"speed (green) <b>{1e3 * sp:.0f} mm/s</b>",
+             f"hand torque (gold) |τ| <b>{tn:.2f} N·m</b>{tilt}"]
+    if r.tip_m is None:
+        return lines + ["tip — mm", "contact —", "simulator: —"]
+    x, y, z = (1e3 * float(v) + 0.0 for v in np.round(r.tip_m, 3))
+    to_goal = ("" if r.goal_distance_m is None else
+               f" · <b>{1e3 * r.goal_distance_m:.1f} mm</b> from the goal")
+    touch = "<b>in contact</b>" if r.contact_by_force else "no contact"
+    sim = "touching" if r.contact_simulator else "not touching"
+    return lines + [f"tip {hud.axis(0)} {x:.0f} · {hud.axis(1)} {y:.0f} · {hud.axis(2)} {z:.0f} "
+                    f"mm{to_goal}",
+                    f"{touch} (force {wn:.1f} N, learner's threshold {CONTACT_ON_N:g} N)",
+                    f"simulator: {sim} (a real robot has no such flag)"]
 
 
 def readouts(studio: StudioPort) -> Readouts:
@@ -157,15 +168,16 @@ def status_line(studio: StudioPort) -> str:
     mode = ("replaying" if s.replay is not None else
             "recording" if s.recording is not None else
             "paused" if s.paused else "teaching")
-    return (f"**Comply** · {studio.world.title} · {mode} · t = {studio.world.time:.1f} s · "
-            f"{s.rates.fps:.0f} fps · real-time ×{s.rates.real_time_factor:.2f}")
+    return (f"<b>Comply</b> · {hud.escape(studio.world.title)} · {mode} · "
+            f"t = {studio.world.time:.1f} s · {s.rates.fps:.0f} fps · "
+            f"real-time ×{s.rates.real_time_factor:.2f}")
 
 
 def draw(panel: WorldPanel, studio: StudioPort, frame: int) -> None:
-    """The readouts and the status line, every 15th frame (2.7 times a second at 40 frames/s)."""
+    """The readouts box, every 15th frame (2.7 times a second at 40 frames/s)."""
     if frame % 15 == 0:
-        panel.readouts.content = format_readouts(readouts(studio))
-        panel.status.content = status_line(studio)
+        panel.readouts.content = hud.box([status_line(studio)]
+                                         + format_readouts(readouts(studio)))
 
 
 # ---- handlers (run in the loop thread) ------------------------------------------------------
