@@ -48,11 +48,11 @@ from ..widgets import assign
 NAME, TITLE, ICON, PANEL = "teach", "Teach", viser.Icon.HAND_FINGER, Panel.TEACH
 NO_DEMO = "(none)"
 STEPS = ("**How to teach** (a few minutes)\n\n"
-         "1. Move the hand about 2 cm off the middle of the opening (drag the red or green "
+         "1. Move the hand about 2 cm off the middle of the opening (drag the red x or green y "
          "arrow, or **Nudge**: a wall must guide the tip), then press **Record**.\n"
-         "2. Drag the hand down into the fixture: grab the **blue arrow under the pen** (or the "
-         "pen itself) and pull it down. The spring pulls the tip after it; the walls guide it to "
-         "the bottom (tick **X-ray fixture** above to see the tip inside).\n"
+         "2. Drag the hand down into the fixture: grab the **blue arrow along the pen** (or the "
+         "wrist above it) and pull it down. The spring pulls the tip after it; the walls guide "
+         "it to the bottom (tick **X-ray fixture** above to see the tip inside).\n"
          "3. Keep pushing a moment, then press **Stop**: the list below the buttons judges it.\n"
          "4. Lift the hand (the blue arrow, up), move it over another part of the opening (the "
          "red and green arrows) and repeat. With 4 good ones, go to **Learn**.")

@@ -103,8 +103,8 @@ def wire(panel: WorldPanel, wiring: Wiring) -> None:
                                                      float(panel.friction.value),
                                                      float(panel.tilt.value))))
 
-    panel.scene.on_update(lambda e: submit(Intent(
-        Kind.SCENE, SceneChoice(panel.scene.value, float(panel.friction.value)))))
+    panel.scene.on_update(lambda e: submit(Intent(   # the tab that asks answers the dialog
+        Kind.SCENE, SceneChoice(panel.scene.value, float(panel.friction.value)), e.client)))
     panel.friction.on_update(params)
     panel.tilt.on_update(params)
     panel.paused.on_update(lambda e: submit(Intent(Kind.PAUSE, Pause(bool(panel.paused.value)))))
