@@ -82,7 +82,7 @@ def test_a_failed_download_says_what_to_do_and_the_old_line_goes(studio, monkeyp
 
 
 def test_the_spec_downloads_as_the_json_comply_learn_writes(studio):
-    from learner.spec import LearnedSpec
+    from learner import LearnedSpec
 
     learned(studio)
     studio.submit(Intent(Kind.EXPORT_SPEC))
