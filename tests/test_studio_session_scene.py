@@ -114,7 +114,7 @@ def test_changing_the_scene_starts_a_new_session_and_nothing_of_the_last_stays(s
     studio.submit(Intent(Kind.EXPORT, SessionName("x")))  # nothing of the funnel's to export
     assert "nothing to export" in notified(studio, n)
     s.store.add(valley_demo(np.random.default_rng(0), side=1, style="direct", name="v0"))
-    from learner.session import load_session
+    from learner.formats.session import load_session
     assert load_session(s.store.folder).scene["name"] == "valley"  # a folder of its own
 
 
@@ -153,7 +153,7 @@ def test_a_saved_session_changes_scene_without_asking(studio):
 
 
 def test_a_session_that_mixes_scenes_is_refused_in_one_line(studio, tmp_path):
-    from learner.session import save_session
+    from learner.formats.session import save_session
 
     rng = np.random.default_rng(1)
     funnel = funnel_demo(rng, azimuth=0.0).with_name("f0")

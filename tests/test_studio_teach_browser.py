@@ -421,6 +421,7 @@ def move_the_start_and_replay(page, studio, cam, step, center) -> None:
     page.get_by_role("checkbox", name="Move the start").click(**CLICK)
     wait_for(lambda: studio.start_gizmo.visible and not studio.hand.gizmo.visible, 240,
              what="the start gizmo instead of the hand's")
+    log("  the start gizmo shows")
     assert not studio.overlays.spec.direction._handle.visible  # the spec's arrows step aside
     start = np.array(studio.start_gizmo.position, dtype=float)
     for attempt in range(3):  # a grab before the page has drawn the swap takes nothing: again

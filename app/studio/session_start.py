@@ -14,7 +14,7 @@ working folder the moment it ended, and that folder stays in the Sessions tab's 
 
 from __future__ import annotations
 
-from . import replays
+from . import phase_marks, replays
 from .demo_store import working_store
 from .port import StudioPort
 from .session_list import refresh_session_list
@@ -23,7 +23,8 @@ from .state import Panel, SessionPrompt
 
 def forget_session(studio: StudioPort) -> None:
     """What belonged to the session goes: the spec (its arrows and θ panel), a learn under way
-    (its answer is dropped), a batch of replays, the outcomes, the messages, the selection."""
+    (its answer is dropped), a batch of replays, the outcomes, the phases found, the messages,
+    the selection."""
     s = studio.state
     s.adopt_spec(None)
     s.learning = s.learn_queued = None
@@ -31,6 +32,7 @@ def forget_session(studio: StudioPort) -> None:
         s.batch.cancel()
         s.batch = None
     replays.clear(studio)
+    phase_marks.clear(studio)  # a multi-phase scene's cuts were of the old demonstrations
     s.teach_message = "Not recording."
     s.selected_demo = None
     s.save_prompt = s.session_prompt = None
