@@ -97,12 +97,16 @@ def test_changing_the_scene_starts_a_new_session_and_nothing_of_the_last_stays(s
     learned(studio)
     old_folder = studio.state.store.folder
     studio.submit(Intent(Kind.EXPORT_SPEC))
+    studio.gui.teach.selected.value = studio.state.store.demos[-1].name  # its plots shown
+    tick_until(studio, lambda: np.any(studio.gui.teach.force_plot.data[-1]))  # a demo's |f|
     studio.gui.world.scene.value = "valley"  # from Python: no tab to ask, it goes ahead
     tick_until(studio, lambda: studio.world.name == "valley")
     studio.tick(1 / 60)
     s, gui = studio.state, studio.gui
     assert len(s.store) == 0 and s.store.scene["name"] == "valley" and s.spec is None
     assert gui.teach.demos.content == "No demonstrations yet."
+    assert not any(np.any(y) for y in gui.teach.force_plot.data[1:])  # the funnel's plots
+    assert not any(np.any(y) for y in gui.teach.speed_plot.data[1:])
     assert gui.learn.theta.content.startswith("Learn from the kept")
     assert gui.export.status.content.startswith("Learn first")
     assert not studio.overlays.spec.direction._handle.visible  # the funnel's d arrow

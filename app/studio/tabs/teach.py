@@ -82,10 +82,14 @@ class TeachPanel:
     nudge_keys: tuple[tuple[str, viser.CommandHandle], ...] = ()  # (button label, command)
 
 
+def _no_data(n_series: int) -> tuple[np.ndarray, ...]:
+    """A plot with nothing on it (no demonstration selected): flat zeros over 0-1 s."""
+    return (np.array([0.0, 1.0]),) + tuple(np.zeros(2) for _ in range(n_series))
+
+
 def _empty_plot(gui: viser.GuiApi, title: str, labels: tuple[str, ...], colors: tuple[str, ...],
                 unit: str) -> viser.GuiUplotHandle:
-    t = np.array([0.0, 1.0])
-    data = (t,) + tuple(np.zeros(2) for _ in labels)
+    data = _no_data(len(labels))
     series = (uplot.Series(label="t [s]"),) + tuple(
         uplot.Series(label=lab, stroke=col, width=2) for lab, col in zip(labels, colors))
     return gui.add_uplot(data=data, series=series, title=title, aspect=2.0,
@@ -263,8 +267,11 @@ def show(panel: TeachPanel, studio: StudioPort) -> None:
     if recording:
         return  # the trail and the plots are live (draw)
     trail = studio.overlays.trail
-    if i is None:
+    if i is None:  # none yet (a new session): nothing of the last one's plots stays
         trail.hide()
+        panel.force_plot.data = _no_data(len(panel.force_plot.data) - 1)
+        panel.speed_plot.data = _no_data(len(panel.speed_plot.data) - 1)
+        show_phases(panel, None, None, s.phase_note)
         return
     demo, mask = store.demos[i], store.masks[i]
     labels = s.phase_labels.get(demo.name)
