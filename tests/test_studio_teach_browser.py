@@ -428,7 +428,7 @@ def move_the_start_and_replay(page, studio, cam, step, center) -> None:
         drag(page, studio, cam, start + [0.06, 0.0, 0.0], start + [0.08, 0.0, 0.0],  # x, +2 cm
              hand=False)
         try:
-            wait_for(lambda: studio.start_gizmo.position[0] > start[0] + 0.012, 60,
+            wait_for(lambda: studio.start_gizmo.position[0] > start[0] + 0.012, 30,
                      what="the start gizmo to move")
             break
         except TimeoutError:
@@ -477,6 +477,7 @@ def change_to_the_valley(page, studio, step) -> None:
     s = studio.state
     assert len(s.store) == 0 and s.spec is None and not s.outcomes
     assert not studio.overlays.spec.direction._handle.visible  # the funnel's d arrow
+    assert not np.any(studio.gui.teach.force_plot.data[-1])  # nor its last wrist force
     step("a new session on the valley", show="No demonstrations yet.")
 
 
