@@ -97,6 +97,7 @@ def test_changing_the_scene_starts_a_new_session_and_nothing_of_the_last_stays(s
     learned(studio)
     old_folder = studio.state.store.folder
     studio.submit(Intent(Kind.EXPORT_SPEC))
+    assert "middle of the opening" in studio.gui.teach.steps.content  # the funnel's steps
     studio.gui.teach.selected.value = studio.state.store.demos[-1].name  # its plots shown
     tick_until(studio, lambda: np.any(studio.gui.teach.force_plot.data[-1]))  # a demo's |f|
     studio.gui.world.scene.value = "valley"  # from Python: no tab to ask, it goes ahead
@@ -105,6 +106,7 @@ def test_changing_the_scene_starts_a_new_session_and_nothing_of_the_last_stays(s
     s, gui = studio.state, studio.gui
     assert len(s.store) == 0 and s.store.scene["name"] == "valley" and s.spec is None
     assert gui.teach.demos.content == "No demonstrations yet."
+    assert "groove" in gui.teach.steps.content and "opening" not in gui.teach.steps.content
     assert not any(np.any(y) for y in gui.teach.force_plot.data[1:])  # the funnel's plots
     assert not any(np.any(y) for y in gui.teach.speed_plot.data[1:])
     assert gui.learn.theta.content.startswith("Learn from the kept")
@@ -120,6 +122,17 @@ def test_changing_the_scene_starts_a_new_session_and_nothing_of_the_last_stays(s
     s.store.add(valley_demo(np.random.default_rng(0), side=1, style="direct", name="v0"))
     from learner.formats.session import load_session
     assert load_session(s.store.folder).scene["name"] == "valley"  # a folder of its own
+
+
+def test_each_scene_has_its_own_teaching_steps():
+    from app.studio.teach_steps import steps_markdown
+    from scenes.registry import SCENES
+
+    steps = {name: steps_markdown(info.kind) for name, info in SCENES.items()}
+    assert "rotation rings" in steps["peg-in-hole"] and "tilt" in steps["peg-in-hole"]
+    assert "groove" in steps["valley"] and "opening" not in steps["valley"]
+    assert "opening" in steps["funnel"] and "opening" in steps["chamfered-hole"]
+    assert all(s.startswith("**How to teach**") for s in steps.values())
 
 
 @pytest.mark.parametrize("answer", ["Cancel", "New session on valley"])

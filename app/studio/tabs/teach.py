@@ -43,19 +43,11 @@ from ..port import StudioPort, Wiring
 from ..recording import finish_recording, start_recording
 from ..state import AnchorPathRerun, Panel, StudioState
 from ..verdict import DemoVerdict
+from ..teach_steps import steps_markdown
 from ..widgets import assign
 
 NAME, TITLE, ICON, PANEL = "teach", "Teach", viser.Icon.HAND_FINGER, Panel.TEACH
 NO_DEMO = "(none)"
-STEPS = ("**How to teach** (a few minutes)\n\n"
-         "1. Move the hand about 2 cm off the middle of the opening (drag the red x or green y "
-         "arrow, or **Nudge**: a wall must guide the tip), then press **Record**.\n"
-         "2. Drag the hand down into the fixture: grab the **blue arrow along the pen** (or the "
-         "wrist above it) and pull it down. The spring pulls the tip after it; the walls guide "
-         "it to the bottom (tick **X-ray fixture** above to see the tip inside).\n"
-         "3. Keep pushing a moment, then press **Stop**: the list below the buttons judges it.\n"
-         "4. Lift the hand (the blue arrow, up), move it over another part of the opening (the "
-         "red and green arrows) and repeat. With 4 good ones, go to **Learn**.")
 #: The nudge buttons: (label, axis, sign); keys J/L, K/I, PageDown/PageUp do the same.
 NUDGES = (("−x", 0, -1), ("+x", 0, 1), ("−y", 1, -1), ("+y", 1, 1), ("−z", 2, -1), ("+z", 2, 1))
 NUDGE_KEYS = {"−x": "J", "+x": "L", "−y": "K", "+y": "I", "−z": "pagedown", "+z": "pageup"}
@@ -80,6 +72,7 @@ class TeachPanel:
     phases: viser.GuiMarkdownHandle | None = None  # a multi-phase scene's phases (issue 21)
     timeline: viser.GuiImageHandle | None = None
     nudge_keys: tuple[tuple[str, viser.CommandHandle], ...] = ()  # (button label, command)
+    steps: viser.GuiMarkdownHandle | None = None  # "How to teach", in the scene's words
 
 
 def _no_data(n_series: int) -> tuple[np.ndarray, ...]:
@@ -102,7 +95,7 @@ def build(gui: viser.GuiApi, state: StudioState) -> TeachPanel:
     that no button moves when a text grows (issue 25): the steps, the hand (guiding, rotation,
     nudges), Record and Stop, the picked demonstration's buttons, then the message, the list
     and the plots."""
-    gui.add_markdown(STEPS)
+    steps = gui.add_markdown(steps_markdown(state.world.info.kind))
     guiding = gui.add_dropdown("Guiding", options=MODES, initial_value=MODES[0],
                                hint="Like a robot's hand-guiding: where the hand may move. The "
                                     "gizmo shows only the handles the mode allows.")
@@ -135,7 +128,7 @@ def build(gui: viser.GuiApi, state: StudioState) -> TeachPanel:
                              format="png", visible=False)
     return TeachPanel(record, stop, message, guiding, rotation, nudge, nudge_step_mm, demos,
                       selected, keep, rerun, delete, force_plot, speed_plot, phases, timeline,
-                      nudge_commands(gui))
+                      nudge_commands(gui), steps)
 
 
 def wire(panel: TeachPanel, wiring: Wiring) -> None:
@@ -247,6 +240,7 @@ def show(panel: TeachPanel, studio: StudioPort) -> None:
     s = studio.state
     store = s.store
     recording = s.recording is not None
+    assign(panel.steps, "content", steps_markdown(studio.world.info.kind))
     assign(panel.record, "disabled", recording)
     assign(panel.stop, "disabled", not recording)
     away = ("  \n*The hand's gizmo is away while the replay start is shown (Replay tab, Move the "
