@@ -129,7 +129,7 @@ def test_turning_the_rings_moves_the_springs_orientation_anchor_and_the_peg_foll
     from app.studio.tabs.world import Readouts, format_readouts
     text = format_readouts(Readouts(np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3), 0.0,
                                     hand_torque_Nm=np.array([0.3, 0.4, 0.0]), tilt_deg=9.5))
-    assert "|τ| **0.50 N·m**" in text and "9.5°" in text
+    assert "|τ| <b>0.50 N·m</b>" in " ".join(text) and "9.5°" in " ".join(text)
 
 
 def test_translation_only_ignores_the_gizmos_orientation(funnel):
@@ -233,11 +233,11 @@ def test_a_replay_from_a_tilted_start_on_peg_in_hole_runs_with_that_rpy(peg):
 # ---- issue 25 item 6 and issue 24: the Teach tab on a rotational scene, the typed tilt, the
 # hand that yields toward upright, and Re-run anchor path with the recorded orientation ------
 def test_a_rotational_scene_has_its_own_teach_text_and_a_typed_tilt(peg, funnel):
-    from app.studio.tabs.teach import STEPS, STEPS_ROTATION
+    from app.studio.teach_steps import OPENING, ROTATION
     peg.refresh_panels()
     teach = peg.gui.teach
-    assert teach.steps.content == STEPS_ROTATION and "rings" in STEPS_ROTATION
-    assert teach.tilt.visible and funnel.gui.teach.steps.content == STEPS
+    assert teach.steps.content == ROTATION and "rings" in ROTATION
+    assert teach.tilt.visible and funnel.gui.teach.steps.content == OPENING
     assert not funnel.gui.teach.tilt.visible
     from app.studio.intents import Tilt
     peg.submit(Intent(Kind.TILT, Tilt(8.0, -4.0)))

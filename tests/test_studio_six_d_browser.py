@@ -20,7 +20,8 @@ import time
 import numpy as np
 import pytest
 from test_studio_teach_browser import (HEIGHT, PANEL_PX, TIMEOUT_MS, WIDTH, Steps, drag,
-                                       drag_hand, nudge, open_page, open_studio, press, sim_wait)
+                                       drag_hand, nudge, open_page, open_studio, sim_wait)
+from test_studio_teach_browser import click as press
 
 from tools.browser import canvas_is_drawn, chromium_available, wait_for
 
@@ -57,15 +58,15 @@ def ring_middle(center, wxyz, radius_m: float):
             (z - y) / np.sqrt(2.0))
 
 
-def turn_red_ring(page, camera, gizmo, radius_m: float, degrees: float, turned, what: str,
-                  tries: int = 3) -> None:
+def turn_red_ring(page, studio, camera, gizmo, radius_m: float, degrees: float, turned,
+                  what: str, tries: int = 3) -> None:
     """Grab ``gizmo``'s red ring at its middle and drag along it by ``degrees``; wait until
     ``turned()`` says the turn arrived (a grab before the page drew the gizmo takes nothing:
     again, as a person would)."""
     grip, tangent = ring_middle(gizmo.position, gizmo.wxyz, radius_m)
     arc = radius_m * np.radians(degrees)
     for attempt in range(tries):
-        drag(page, camera, grip, grip + arc * tangent, moves=4)
+        drag(page, studio, camera, grip, grip + arc * tangent, moves=4, hand=False)
         try:
             wait_for(turned, 120, what=what)
             return
@@ -107,7 +108,7 @@ def test_a_person_tilts_the_peg_teaches_it_and_replays_from_a_tilted_start(page,
         n = len(studio.state.store)
         t0 = time.monotonic()
         if i == 0:  # the ring, by the mouse
-            turn_red_ring(page, cam, studio.hand.rings, 0.65 * RINGS_SCALE, TILT_DEG,
+            turn_red_ring(page, studio, cam, studio.hand.rings, 0.65 * RINGS_SCALE, TILT_DEG,
                           lambda: tilt_deg(w.orientation_anchor()) > 0.6 * TILT_DEG,
                           "the hand's ring to tilt the peg")
             wait_for(lambda: studio.hand.driver is None, 240, what="the ring's drag to end")
@@ -163,7 +164,7 @@ def test_a_person_tilts_the_peg_teaches_it_and_replays_from_a_tilted_start(page,
     wait_for(lambda: gizmo.visible and not studio.hand.gizmo.visible, 240,
              what="the start gizmo instead of the hand's")
     t0 = time.monotonic()
-    turn_red_ring(page, cam, gizmo, 0.65 * gizmo.scale, 8.0,
+    turn_red_ring(page, studio, cam, gizmo, 0.65 * gizmo.scale, 8.0,
                   lambda: tilt_deg(_gizmo_tool(gizmo.wxyz)) > 4.0,
                   "the start gizmo's ring to tilt the start")
     timings["start ring drag to turn"] = time.monotonic() - t0

@@ -70,9 +70,7 @@ def set_anchor(studio: StudioPort, wanted, gizmo_shows=None) -> np.ndarray:
         studio.hand.move_to(anchor)
     else:
         studio.hand.rings_to(anchor)  # the arrows' gizmo is there already; its rings follow
-    if s.placing_start:
-        s.placing_start = False
-        s.dirty |= {Panel.REPLAY, Panel.TEACH}
+    s.place_start(False)
     return anchor
 
 

@@ -43,7 +43,8 @@ from app.palette import CYAN, GOAL
 from learner.errors import ComplyError
 from learner.formats.limits import DEFAULT_LIMITS, Limits
 
-from . import guard, hand, hand_moves, phase_marks, recording, recovery, replays, value_check
+from . import (guard, hand, hand_moves, phase_marks, recording, recovery, replays, session_start,
+               value_check)
 from .camera import aim_camera
 from .demo_store import working_store
 from .draw.mujoco_geoms import MjDrawing
@@ -66,7 +67,9 @@ VEL_M_PER_M_PER_S = 2.0  # arrow display scale [m per m/s]
 #: torque arrow display scale [m per N·m]: the loose grip's 0.35 N·m at a 10° lag is 35 mm, a
 #: peg's 1 N·m against the hole's edge 10 cm
 TORQUE_M_PER_NM = 0.1
-TOOL_BODIES = ("tool", "ft_sensor", "link7")  # dragging any of these pulls the spring
+#: dragging any of these pulls the spring; not the pen ("tool"), along which the gizmo's blue
+#: arrow runs (a handle in front of the arrow would take its grabs: app/studio/hand.py)
+TOOL_BODIES = ("ft_sensor", "link7")
 #: [px] the start gizmo's arrows and rings, easier to grab than viser's 2.5; it has no plane
 #: squares, which lay where its rings' middles are (drei's arcs: 0.65 × its 0.1 m scale)
 START_LINE_WIDTH = 5.0
@@ -133,8 +136,8 @@ class Studio:
         self.overlays.goal.set(first_world.goal()[None], np.array([GOAL]))
         self.hand = hand.Hand(self.server, first_world.tool_position(), self.submit)
         self.hand.attach_tool(self.drawing.nodes_of(TOOL_BODIES))
-        # turned like the hand's (its z arrow down, clear of the pen above the opening); its
-        # rotation rings (a rotational scene) tilt the start
+        # in the world's axes like the hand's (red +x, green +y, blue +z); its rotation rings
+        # (a rotational scene) tilt the start
         self.start_gizmo = self.server.scene.add_transform_controls(
             "/start_gizmo", scale=0.1, line_width=START_LINE_WIDTH, disable_sliders=True,
             disable_rotations=not first_world.info.rotational,
@@ -200,12 +203,15 @@ class Studio:
         return list(self.server.get_clients().values())
 
     # ---- the world changes (loop thread) ------------------------------------------------------
-    def rebuild_world(self, scene: str, **params) -> None:
+    def rebuild_world(self, scene: str, new_session: bool = False, **params) -> None:
         """A new world (scene or its parameters changed); a recording under way is saved first,
-        a replay under way ends. Called from the loop only."""
+        a replay under way ends; with ``new_session`` a new session begins on it (a new scene).
+        Called from the loop only."""
         new = self.world_factory(scene, **params)  # SceneError: nothing changes
         self.end_activity()
         self.state.world = new
+        if new_session:
+            session_start.begin_session(self)
         self.state.store.scene = new.scene_dict()
         self.drawing.remove()
         self.drawing = MjDrawing(self.server.scene, new.model)
@@ -216,14 +222,15 @@ class Studio:
         self.overlays.goal.set(new.goal()[None], np.array([GOAL]))
         replays.clear(self)  # the outcomes were of the old world
 
-    def change_scene(self, name: str, friction: float) -> None:
+    def change_scene(self, name: str, friction: float, new_session: bool = False) -> None:
         """A new fixture with ``friction`` and the scene's default tilt (the scene picker, a
-        session load); a recording under way is saved first; every tab looks at it."""
+        session load); a recording under way is saved first; with ``new_session`` a new session
+        begins on it (:mod:`app.studio.session_start`); every tab looks at it."""
         params = {"friction": float(friction)}
         defaults = scene_defaults(name)
         if "tilt_deg" in defaults:
             params["tilt_deg"] = float(defaults["tilt_deg"])
-        self.rebuild_world(name, **params)
+        self.rebuild_world(name, new_session=new_session, **params)
         self._scene_defaults_to_state()
         self.state.dirty |= {Panel.WORLD, Panel.LEARN}  # the picker, the tilt; the spec's origin
         for client in self.clients():  # a new fixture: look at it

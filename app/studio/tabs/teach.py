@@ -47,35 +47,11 @@ from ..port import StudioPort, Wiring
 from ..recording import finish_recording, start_recording
 from ..state import AnchorPathRerun, Panel, StudioState
 from ..verdict import DemoVerdict
+from ..teach_steps import steps_markdown
 from ..widgets import assign
 
 NAME, TITLE, ICON, PANEL = "teach", "Teach", viser.Icon.HAND_FINGER, Panel.TEACH
 NO_DEMO = "(none)"
-STEPS = ("**How to teach** (a few minutes)\n\n"
-         "1. Move the hand about 2 cm off the middle of the opening (drag the red or green "
-         "arrow, or **Nudge**: a wall must guide the tip), then press **Record**.\n"
-         "2. Drag the hand down into the fixture: grab the **blue arrow under the pen** (or the "
-         "pen itself) and pull it down. The spring pulls the tip after it; the walls guide it to "
-         "the bottom (tick **X-ray fixture** above to see the tip inside).\n"
-         "3. Keep pushing a moment, then press **Stop**: the list below judges it.\n"
-         "4. Lift the hand (the blue arrow, up), move it over another part of the opening (the "
-         "red and green arrows) and repeat. With 4 good ones, go to **Learn**.")
-#: The Teach text on a rotational scene (``SceneInfo.rotational``): tilting, the rings, the Tilt.
-STEPS_ROTATION = (
-    "**How to teach with rotation** (a few minutes): the tool starts tilted and the fixture "
-    "turns it upright.\n\n"
-    "1. Tilt the tool by 5-15°: drag one of the hand's **rings** (the wide arcs around the "
-    "arrows; the red ring turns it about x, the green about y; a blade: about x, across its "
-    "slot), or type roll and pitch in **Tilt** below. The hand holds it loosely, as fingers "
-    "hold a peg.\n"
-    "2. Move the hand about 3 mm off the middle of the opening (the red or green arrow, or "
-    "**Nudge**), then press **Record**.\n"
-    "3. Drag the **blue arrow** down (it always points down, however the tool is tilted): the "
-    "tool lands tilted, the fixture's chamfers turn it upright and the hand lets them (the "
-    "rings straighten with it; the gold arrow is the hand's torque). Keep pushing a moment at "
-    "the bottom, then press **Stop**.\n"
-    "4. Lift the hand, tilt another way, move over another part of the opening and repeat. "
-    "With 4 good ones, go to **Learn** (6 degrees of freedom).")
 #: The nudge buttons: (label, axis, sign); keys J/L, K/I, PageDown/PageUp do the same.
 NUDGES = (("−x", 0, -1), ("+x", 0, 1), ("−y", 1, -1), ("+y", 1, 1), ("−z", 2, -1), ("+z", 2, 1))
 NUDGE_KEYS = {"−x": "J", "+x": "L", "−y": "K", "+y": "I", "−z": "pagedown", "+z": "pageup"}
@@ -83,7 +59,6 @@ NUDGE_KEYS = {"−x": "J", "+x": "L", "−y": "K", "+y": "I", "−z": "pagedown"
 
 @dataclass
 class TeachPanel:
-    steps: viser.GuiMarkdownHandle
     record: viser.GuiButtonHandle
     stop: viser.GuiButtonHandle
     state: viser.GuiMarkdownHandle
@@ -102,12 +77,17 @@ class TeachPanel:
     phases: viser.GuiMarkdownHandle | None = None  # a multi-phase scene's phases (issue 21)
     timeline: viser.GuiImageHandle | None = None
     nudge_keys: tuple[tuple[str, viser.CommandHandle], ...] = ()  # (button label, command)
+    steps: viser.GuiMarkdownHandle | None = None  # "How to teach", in the scene's words
+
+
+def _no_data(n_series: int) -> tuple[np.ndarray, ...]:
+    """A plot with nothing on it (no demonstration selected): flat zeros over 0-1 s."""
+    return (np.array([0.0, 1.0]),) + tuple(np.zeros(2) for _ in range(n_series))
 
 
 def _empty_plot(gui: viser.GuiApi, title: str, labels: tuple[str, ...], colors: tuple[str, ...],
                 unit: str) -> viser.GuiUplotHandle:
-    t = np.array([0.0, 1.0])
-    data = (t,) + tuple(np.zeros(2) for _ in labels)
+    data = _no_data(len(labels))
     series = (uplot.Series(label="t [s]"),) + tuple(
         uplot.Series(label=lab, stroke=col, width=2) for lab, col in zip(labels, colors))
     return gui.add_uplot(data=data, series=series, title=title, aspect=2.0,
@@ -116,10 +96,11 @@ def _empty_plot(gui: viser.GuiApi, title: str, labels: tuple[str, ...], colors: 
 
 
 def build(gui: viser.GuiApi, state: StudioState) -> TeachPanel:
-    steps = gui.add_markdown(STEPS)
-    record = gui.add_button("Record", color="red", icon=viser.Icon.PLAYER_RECORD)
-    stop = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP, disabled=True)
-    message = gui.add_markdown("Not recording.")
+    """Every control above every text that changes (the message after Stop, the list), so
+    that no button moves when a text grows (issue 25): the steps, the hand (guiding, rotation,
+    nudges), Record and Stop, the picked demonstration's buttons, then the message, the list
+    and the plots."""
+    steps = gui.add_markdown(steps_markdown(state.world.info.kind))
     guiding = gui.add_dropdown("Guiding", options=MODES, initial_value=MODES[0],
                                hint="Like a robot's hand-guiding: where the hand may move. The "
                                     "gizmo shows only the handles the mode allows.")
@@ -128,7 +109,9 @@ def build(gui: viser.GuiApi, state: StudioState) -> TeachPanel:
                                      "scenes). with rotation: the gizmo's rings turn the tool, "
                                      "held loosely so the fixture can turn it too (peg-in-hole).")
     nudge = gui.add_button_group("Nudge", options=tuple(n[0] for n in NUDGES),
-                                 hint="Move the hand by one step (keys J/L, K/I, PageDown/PageUp).")
+                                 hint="Move the hand by one step along a world axis, the way the "
+                                      "gizmo's arrow of that colour points: x red, y green, z "
+                                      "blue (keys J/L, K/I, PageDown/PageUp).")
     nudge_step_mm = gui.add_number("Nudge step [mm]", initial_value=5.0, min=0.5, max=50.0,
                                    step=0.5)
     tilt = gui.add_vector2("Tilt roll, pitch [deg]", initial_value=(0.0, 0.0), step=0.5,
@@ -136,13 +119,16 @@ def build(gui: viser.GuiApi, state: StudioState) -> TeachPanel:
                            max=(MAX_TYPED_TILT_DEG, MAX_TYPED_TILT_DEG), visible=False,
                            hint="The hand's tilt from pointing down, about the world x (roll) "
                                 "and y (pitch) axes; the rings do the same by drag.")
-    demos = gui.add_markdown("No demonstrations yet.")
+    record = gui.add_button("Record", color="red", icon=viser.Icon.PLAYER_RECORD)
+    stop = gui.add_button("Stop", icon=viser.Icon.PLAYER_STOP, disabled=True)
     selected = gui.add_dropdown("Demonstration", options=(NO_DEMO,), initial_value=NO_DEMO)
     keep = gui.add_checkbox("Keep for learning", initial_value=True)
     rerun = gui.add_button("Re-run anchor path", icon=viser.Icon.REPEAT,
                            hint="Replay this demonstration's hand path in the current scene "
                                 "(e.g. after changing friction or tilt): a new demonstration.")
     delete = gui.add_button("Discard", icon=viser.Icon.TRASH, color="gray")
+    message = gui.add_markdown("Not recording.")
+    demos = gui.add_markdown("No demonstrations yet.")
     force_plot = _empty_plot(gui, "wrist force [N]", ("fx", "fy", "fz", "|f|"),
                              tuple(hex_color(c) for c in (RED, GREEN, BLUE, INK)), "N")
     speed_plot = _empty_plot(gui, "tool speed [m/s]", ("|v|", "contact"),
@@ -150,9 +136,9 @@ def build(gui: viser.GuiApi, state: StudioState) -> TeachPanel:
     phases = gui.add_markdown("")
     timeline = gui.add_image(phase_marks.timeline_image([], []), label="phases over time",
                              format="png", visible=False)
-    return TeachPanel(steps, record, stop, message, guiding, rotation, nudge, nudge_step_mm,
-                      tilt, demos, selected, keep, rerun, delete, force_plot, speed_plot, phases,
-                      timeline, nudge_commands(gui))
+    return TeachPanel(record, stop, message, guiding, rotation, nudge, nudge_step_mm, tilt,
+                      demos, selected, keep, rerun, delete, force_plot, speed_plot, phases,
+                      timeline, nudge_commands(gui), steps)
 
 
 def wire(panel: TeachPanel, wiring: Wiring) -> None:
@@ -269,14 +255,14 @@ def show(panel: TeachPanel, studio: StudioPort) -> None:
     s = studio.state
     store = s.store
     recording = s.recording is not None
+    assign(panel.steps, "content", steps_markdown(studio.world.info.kind))
     assign(panel.record, "disabled", recording)
     assign(panel.stop, "disabled", not recording)
     away = ("  \n*The hand's gizmo is away while the replay start is shown (Replay tab, Move the "
-            "start): press Record or drag the pen to get it back.*" if s.placing_start else "")
+            "start): press Record or drag the wrist to get it back.*" if s.placing_start else "")
     assign(panel.state, "content", s.teach_message + away)
     assign(panel.demos, "content", demo_table([d.name for d in store.demos], store.kept,
                                               store.verdicts))
-    assign(panel.steps, "content", STEPS_ROTATION if studio.world.info.rotational else STEPS)
     assign(panel.guiding, "value", s.guiding.mode)
     assign(panel.rotation, "value", s.guiding.rotation_label)
     assign(panel.tilt, "visible", s.guiding.rotation)
@@ -294,8 +280,11 @@ def show(panel: TeachPanel, studio: StudioPort) -> None:
     if recording:
         return  # the trail and the plots are live (draw)
     trail = studio.overlays.trail
-    if i is None:
+    if i is None:  # none yet (a new session): nothing of the last one's plots stays
         trail.hide()
+        panel.force_plot.data = _no_data(len(panel.force_plot.data) - 1)
+        panel.speed_plot.data = _no_data(len(panel.speed_plot.data) - 1)
+        show_phases(panel, None, None, s.phase_note)
         return
     demo, mask = store.demos[i], store.masks[i]
     labels = s.phase_labels.get(demo.name)
@@ -341,9 +330,7 @@ def on_record(studio: StudioPort, intent: Intent) -> None:
     s = studio.state
     if s.recording is not None or s.replay is not None:
         return
-    if s.placing_start:  # teaching: the hand's gizmo again
-        s.placing_start = False
-        s.dirty |= {Panel.REPLAY, Panel.TEACH}
+    s.place_start(False)  # teaching: the hand's gizmo again
     start_recording(studio, s.store.next_name(), {})
 
 
