@@ -586,8 +586,8 @@ def forged_upload_scenarios(cap_bytes: int) -> dict[str, list[tuple]]:
 def forged_widget_values(kind: str, low: float | None = None, high: float | None = None,
                          step: float | None = None) -> list:
     """Values a forged tab sends for a widget of ``kind`` (slider, number, dropdown,
-    button_group, checkbox, text, button) that the page never would: out of range (``low``,
-    ``high``), off the step, wrong types, NaN and infinities, huge numbers and strings."""
+    button_group, checkbox, text, button, vector2) that the page never would: out of range
+    (``low``, ``high``; a vector's per component), off the step, wrong types, NaN and infinities, huge numbers and strings."""
     wrong_types = [None, "1", [], {}, [1, 2], {"a": 1}, b"\x00"]
     if kind in ("slider", "number"):
         values = [float("nan"), float("inf"), float("-inf"), 1e308, -1e308, 10**9, 2**64 - 1,
@@ -609,6 +609,16 @@ def forged_widget_values(kind: str, low: float | None = None, high: float | None
             ["x" * 10_000]
     if kind == "button":
         return [False, "true", 1, None, {}, "x" * 10_000]
+    if kind == "vector2":  # (low, high): each component's range
+        lo, hi = (low or (None, None)), (high or (None, None))
+        good = [0.0 if a is None else float(a) for a in lo]
+        values = [[float("nan"), good[1]], [good[0], float("inf")], [1e308, -1e308], good[:1],
+                  good + [0.0], "1, 2", None, {"a": 1}, [True, False], ["1", "2"]]
+        if lo[0] is not None:
+            values.append([lo[0] - 1, good[1]])
+        if hi[1] is not None:
+            values.append([good[0], hi[1] + 1])
+        return values
     raise ValueError(f"forged_widget_values: unknown kind {kind!r}")
 
 

@@ -210,13 +210,14 @@ def widget_kind(impl) -> str:
     kinds = ((m.GuiSliderProps, "slider"), (m.GuiNumberProps, "number"),
              (m.GuiDropdownProps, "dropdown"), (m.GuiButtonGroupProps, "button_group"),
              (m.GuiCheckboxProps, "checkbox"), (m.GuiTextProps, "text"),
-             (m.GuiUploadButtonProps, "upload"), (m.GuiButtonProps, "button"))
+             (m.GuiUploadButtonProps, "upload"), (m.GuiButtonProps, "button"),
+             (m.GuiVector2Props, "vector2"))
     return next(name for cls, name in kinds if isinstance(impl.props, cls))
 
 
 def forged_values(impl) -> list:
     kind, p = widget_kind(impl), impl.props
-    if kind in ("slider", "number"):
+    if kind in ("slider", "number", "vector2"):
         return forged_widget_values(kind, p.min, p.max, getattr(p, "step", None))
     return forged_widget_values("button" if kind == "upload" else kind)
 
@@ -230,7 +231,8 @@ def _values(studio) -> dict:
 
 
 def test_every_forged_widget_value_is_refused_and_the_widget_keeps_its_value(studio):
-    """Every slider, number, dropdown, button group, checkbox, text and button of every tab,
+    """Every slider, number, dropdown, button group, checkbox, text, button and vector (the
+    typed Tilt) of every tab,
     with values out of range, off the step, of the wrong type, NaN and infinities, huge numbers
     and strings, and updates of other attributes than the value: each one refused with one
     notification to the tab naming the widget, no widget changes, no callback runs."""
@@ -240,7 +242,7 @@ def test_every_forged_widget_value_is_refused_and_the_widget_keeps_its_value(stu
     widgets = dict(studio.server.gui._gui_input_handle_from_uuid)
     kinds = {widget_kind(h._impl) for h in widgets.values()}
     assert {"slider", "number", "dropdown", "button_group", "checkbox", "text",
-            "button"} <= kinds, kinds
+            "button", "vector2"} <= kinds, kinds
     before, n_refused = _values(studio), studio.value_check.n_refused
     n_notes, sent = len(studio.state.notifications), 0
     with viser_client(studio, studio.server.get_port()) as ws:
