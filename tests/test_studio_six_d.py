@@ -13,8 +13,8 @@ import pytest
 
 from app.studio.guiding import TRANSLATION_ONLY, WITH_ROTATION
 from app.studio.intents import HandMove, Intent, Kind, quat4, vec3
-from app.studio.orientation import (GIZMO_WXYZ, gizmo_wxyz_from_tool, rpy_deg_from_gizmo,
-                                    tilt_deg, tool_rotation_from_gizmo)
+from app.studio.orientation import (ARROWS_WXYZ, GIZMO_WXYZ, gizmo_wxyz_from_tool,
+                                    rpy_deg_from_gizmo, tilt_deg, tool_rotation_from_gizmo)
 from learner.synthetic import funnel_demo, peg_demo
 from scenes.frames import R_TOOL_DOWN, orientation_error, rotation_about, tool_rotation_from_rpy
 from scenes.teaching import SOFT_HOLD
@@ -100,7 +100,7 @@ def test_the_guide_intent_switches_the_rotation_rings_on_and_off(funnel):
     assert not funnel.world.loose_grip
     np.testing.assert_allclose(funnel.world.orientation_anchor(), R_TOOL_DOWN, atol=1e-12)
     np.testing.assert_allclose(funnel.hand.rings.wxyz, GIZMO_WXYZ, atol=1e-12)
-    np.testing.assert_allclose(funnel.hand.gizmo.wxyz, GIZMO_WXYZ, atol=1e-12)
+    np.testing.assert_allclose(funnel.hand.gizmo.wxyz, ARROWS_WXYZ, atol=1e-12)
     assert tuple(funnel.hand.gizmo.active_axes) == (False, False, True)  # vertical only again
 
 
@@ -245,7 +245,7 @@ def test_a_rotational_scene_has_its_own_teach_text_and_a_typed_tilt(peg, funnel)
     want = tool_rotation_from_rpy((8.0, -4.0, 0.0))
     np.testing.assert_allclose(peg.world.orientation_anchor(), want, atol=1e-9)
     np.testing.assert_allclose(tool_rotation_from_gizmo(peg.hand.rings.wxyz), want, atol=1e-9)
-    np.testing.assert_allclose(peg.hand.gizmo.wxyz, GIZMO_WXYZ, atol=1e-12)  # the push: down
+    np.testing.assert_allclose(peg.hand.gizmo.wxyz, ARROWS_WXYZ, atol=1e-12)  # never turned
     assert tuple(teach.tilt.value) == (8.0, -4.0)
     below = peg.hand.gizmo.position - np.array([0.0, 0.0, 0.02])
     peg.hand.gizmo.position = below  # the arrows dragged down in a tab: the rings follow

@@ -127,7 +127,9 @@ def test_a_person_tilts_the_peg_teaches_it_and_replays_from_a_tilted_start(page,
         page.get_by_text("Recording").first.wait_for(timeout=TIMEOUT_MS)
         step(f"demo {i + 1} tilted, recording")
         height = w.anchor()[2]
-        drag_hand(page, studio, cam, 2, goal[2] - PUSH_BELOW_GOAL_M - height)  # push down
+        # push down, the blue arrow grabbed near the hand (up along the pen it leaves the peg's
+        # close view at the top)
+        drag_hand(page, studio, cam, 2, goal[2] - PUSH_BELOW_GOAL_M - height, along=0.3)
         wait_for(lambda: w.goal_distance(w.tool_position()) < 0.8 * w.info.tolerance
                  and studio.state.force_contact, 240, what="the peg at the bottom, in contact")
         sim_wait(studio, REST_S)

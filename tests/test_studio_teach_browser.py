@@ -213,7 +213,8 @@ def drag(page, studio, camera, grip_m, to_m, moves: int = 3, hand: bool = True) 
             pass  # a grab that took nothing: the caller tries again
 
 
-def drag_hand(page, studio, camera, axis: int, distance_m: float, tries: int = 3) -> None:
+def drag_hand(page, studio, camera, axis: int, distance_m: float, tries: int = 3,
+              along: float = 0.6) -> None:
     """Drag the hand gizmo's arrow ``axis`` (0 x red, 1 y green, 2 z blue; in the world's axes)
     by ``distance_m`` along that world axis. Waits until the anchor has got there; a grab that
     took nothing (the hand did not move at all) is tried again, as a person would."""
@@ -221,7 +222,7 @@ def drag_hand(page, studio, camera, axis: int, distance_m: float, tries: int = 3
 
     hand = np.array(studio.hand.gizmo.position, dtype=float)
     arrow = np.eye(3)[axis]  # each arrow points along + its world axis
-    grip = hand + 0.6 * HAND_GIZMO_SCALE * arrow
+    grip = hand + along * HAND_GIZMO_SCALE * arrow  # ``along`` the arrow's length from the hand
     want = hand[axis] + distance_m
     for attempt in range(tries):
         drag(page, studio, camera, grip, grip + distance_m * arrow)

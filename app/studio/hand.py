@@ -4,7 +4,7 @@ intents (ANCHOR, TOOL_DRAG, TOOL_CLICK, HAND_REFUSED); what those do is :mod:`ap
 hand_moves`.
 
 **Handles that do what they show, in the world's colours.** The gizmo sits at the anchor in the
-world's axes (:data:`app.studio.orientation.GIZMO_WXYZ`): red along +x, green along +y, blue along
+world's axes (:data:`app.studio.orientation.ARROWS_WXYZ`): red along +x, green along +y, blue along
 +z, as the nudges and the readouts name them (issue 25; turned half a turn about x, as it was
 for issue 9, its green arrow pointed along -y and the "+y" nudge moved against it). Its blue arrow
 runs up along the pen, drawn over it (``depth_test=False``), and ends below the force sensor
@@ -23,7 +23,8 @@ arrows' gizmo (:data:`RINGS_SCALE`: the arcs run out beyond the arrows' tips, so
 of one cannot take an arrow or a plane) and drawn thick (:data:`RINGS_LINE_WIDTH`); at that
 radius a pixel of drag turns the tool less (a gentler gain: the turn is the angle swept about
 the centre). The arrows' gizmo is never turned: its arrows keep the world's axes
-however the tool is tilted; the rings show the tilt.
+however the tool is tilted; the rings (resting half a turn about x, so that they lie below and
+beside the tip: :data:`app.studio.orientation.GIZMO_WXYZ`) show the tilt.
 
 The gizmo lives in the shared scene, so every tab sees it. One tab drives at a time: the first
 whose drag starts owns the hand until its drag ends or it disconnects; drags from other tabs are
@@ -40,7 +41,7 @@ import numpy as np
 import viser
 
 from .intents import HandMove, Intent, Kind, ToolDrag, quat4, vec3
-from .orientation import GIZMO_WXYZ
+from .orientation import ARROWS_WXYZ, GIZMO_WXYZ
 
 #: [m] the arrows' length: the blue one, up along the pen, ends 3.5 cm below the force sensor
 #: (the pen is 13.5 cm long), so that no handle lies in front of it from the default view
@@ -63,7 +64,7 @@ class Hand:
         self.rings_shown = False
         self.gizmo = server.scene.add_transform_controls(
             "/hand", scale=HAND_GIZMO_SCALE, disable_rotations=True, depth_test=False,
-            position=np.asarray(position, dtype=float), wxyz=GIZMO_WXYZ, opacity=0.9)
+            position=np.asarray(position, dtype=float), wxyz=ARROWS_WXYZ, opacity=0.9)
         self.gizmo.on_update(self._on_update)
         self.rings = server.scene.add_transform_controls(
             "/hand_rings", scale=RINGS_SCALE, line_width=RINGS_LINE_WIDTH, disable_axes=True,

@@ -1,10 +1,15 @@
 """The gizmos' orientation and the tool's: one place for the frame of the studio's handles.
 
-Both gizmos (the hand's and the replay start's) are drawn in the world's own axes
-(:data:`GIZMO_WXYZ`, w, x, y, z, the identity): the red arrow points along +x, the green along +y,
-the blue along +z, as the nudges, the readouts and viser's small axes in the corner name them
-(issue 25: turned half a turn about x, the green arrow pointed along -y and the "+y" nudge moved
-against it). The tool pointing straight down is :data:`scenes.frames.R_TOOL_DOWN` (flange z down,
+The hand's arrows are drawn in the world's own axes (:data:`ARROWS_WXYZ`, w, x, y, z, the
+identity): the red arrow points along +x, the green along +y, the blue along +z, as the nudges,
+the readouts and viser's small axes in the corner name them (issue 25: turned half a turn about
+x, the green arrow pointed along -y and the "+y" nudge moved against it). A gizmo with rotation
+rings (the hand's rings, the replay start) rests at :data:`GIZMO_WXYZ`, half a turn about x, its
+local z down: drei draws each ring as the quarter arc between its two other local axes, so in the
+world's axes the rings ran above the wrist, off the top of the peg's default view (the 6-D
+browser test aimed at a ring's middle at pixel row −132 after issues 24 and 25 met); turned, they
+lie below and beside the tip. (The start gizmo's green arrow therefore points along −y; it is
+placed by dragging, not by the nudges.) The tool pointing straight down is :data:`scenes.frames.R_TOOL_DOWN` (flange z down,
 flange y along y), so a gizmo at ``R_gizmo`` asks for the tool at ``R_gizmo @ GIZMO_TO_TOOL`` and a
 tool at ``R_tool`` is shown by the gizmo at ``R_tool @ GIZMO_TO_TOOLᵀ``: the gizmo at rest asks for
 the tool pointing down, and a turn of the rings by some rotation about a world axis turns the tool
@@ -22,8 +27,10 @@ from scipy.spatial.transform import Rotation
 
 from scenes.frames import R_TOOL_DOWN, mat_to_quat_wxyz, quat_wxyz_to_mat
 
-#: The world's axes (w, x, y, z): the gizmo's red, green and blue arrows along +x, +y, +z.
-GIZMO_WXYZ = (1.0, 0.0, 0.0, 0.0)
+#: The world's axes (w, x, y, z): the hand's red, green and blue arrows along +x, +y, +z.
+ARROWS_WXYZ = (1.0, 0.0, 0.0, 0.0)
+#: A ringed gizmo at rest (w, x, y, z): half a turn about x, its rings below and beside the tip.
+GIZMO_WXYZ = (0.0, 1.0, 0.0, 0.0)
 #: The tool's frame in the gizmo's at rest (R_gizmo0ᵀ R_TOOL_DOWN: the tool pointing down).
 GIZMO_TO_TOOL = quat_wxyz_to_mat(GIZMO_WXYZ).T @ R_TOOL_DOWN
 
@@ -68,5 +75,5 @@ def tilt_deg(R_world_tool) -> float:
     return float(np.degrees(np.arccos(np.clip(-np.asarray(R_world_tool)[2, 2], -1.0, 1.0))))
 
 
-__all__ = ["GIZMO_WXYZ", "GIZMO_TO_TOOL", "tool_rotation_from_gizmo", "gizmo_wxyz_from_tool",
+__all__ = ["ARROWS_WXYZ", "GIZMO_WXYZ", "GIZMO_TO_TOOL", "tool_rotation_from_gizmo", "gizmo_wxyz_from_tool",
            "rpy_deg_from_tool", "rpy_deg_from_gizmo", "tilt_deg"]

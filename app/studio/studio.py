@@ -136,8 +136,8 @@ class Studio:
         self.overlays.goal.set(first_world.goal()[None], np.array([GOAL]))
         self.hand = hand.Hand(self.server, first_world.tool_position(), self.submit)
         self.hand.attach_tool(self.drawing.nodes_of(TOOL_BODIES))
-        # in the world's axes like the hand's (red +x, green +y, blue +z); its rotation rings
-        # (a rotational scene) tilt the start
+        # at rest like the hand's rings (half a turn about x: its rings, on a rotational scene,
+        # below and beside the tip; its green arrow along -y), its rings tilt the start
         self.start_gizmo = self.server.scene.add_transform_controls(
             "/start_gizmo", scale=0.1, line_width=START_LINE_WIDTH, disable_sliders=True,
             disable_rotations=not first_world.info.rotational,
