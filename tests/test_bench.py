@@ -204,7 +204,8 @@ def test_six_d_section_learns_both_parts_and_replays_the_learned_and_uniform_wri
         assert w["n"] == 1 and w["success"] in (0, 1)
         lo, hi = w["ci95"]
         assert lo <= w["success_rate"] <= hi
-        assert c["peak_force_n"]["max"] >= c["peak_force_n"]["mean"] > 0.0
+        # a spec from one kept demonstration may never touch (0 N): a real outcome, kept
+        assert c["peak_force_n"]["max"] >= c["peak_force_n"]["mean"] >= 0.0
         assert c["peak_torque_nm"]["max"] >= c["peak_torque_nm"]["mean"] >= 0.0
         assert c["tilt_left_deg"]["mean"] >= 0.0
         starts.add(len(c["starts"]))
