@@ -139,14 +139,15 @@ def test_franka_ros2_takes_the_base_frames_diagonal_with_the_rotation_doubled(ex
     assert m["clamped"] == []  # no 10 N/m floor any more: a compliant axis is 0
     req = yaml.safe_load((folder / "set_cartesian_stiffness.yaml").read_text())
     K = specs["valley-direct"].stiffness
-    np.testing.assert_allclose(req["cartesian_stiffness"][:3], np.diag(K), atol=1e-9)
+    # to the µN/m the diagonal is written at (learner.controller snaps it to 6 decimals)
+    np.testing.assert_allclose(req["cartesian_stiffness"][:3], np.diag(K), atol=5e-7)
     assert req["cartesian_stiffness"][3:] == [120.0] * 3  # 2 x 60: the error is about θ/2
     assert m["rotational_error"]["written_factor"] == 2.0
     lost = [c for c in m["cannot_express"] if c["what"] == "off-diagonal stiffness outside the "
             "base frame"]
     assert bool(lost) == (np.abs(K - np.diag(np.diag(K))).max() > 1e-9 * 500)
     back = load_export(folder)
-    np.testing.assert_allclose(back.stiffness, np.diag(np.diag(K)), atol=1e-9)
+    np.testing.assert_allclose(back.stiffness, np.diag(np.diag(K)), atol=5e-7)
     assert back.rotational_stiffness == pytest.approx(60.0)  # what acts
 
 

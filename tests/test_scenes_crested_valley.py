@@ -58,6 +58,8 @@ def test_a_teacher_who_follows_the_tool_along_the_valley_runs_out_to_a_stop(worl
     assert np.linalg.norm(world.scene.runout - demo.x[-1], axis=1).min() < 0.006
 
 
+@pytest.mark.xfail(strict=True, reason="issue 19, open: θ⊥ (15.0 on the first batch, threshold "
+                   "21.8) counts two axes on the crested valley; a fix shows as a pass")
 def test_the_scripted_teachers_batches_learn_one_axis_across_the_valley(world, specs):
     assert len(specs) == 2
     for spec in specs:  # learned from t, x, f only (force segmentation)

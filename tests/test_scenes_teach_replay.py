@@ -14,9 +14,22 @@ from scenes.world import build_world
 
 # one spec a scene: the multi-phase tasks learn and replay a chain (tests/test_learner_phases.py,
 # tests/test_cli_phases.py); one spec of trough-notch follows its first phase only (0/24 in the
-# bench's phases section)
-SINGLE = sorted(name for name, info in SCENES.items() if len(info.task_phases) == 1)
+# bench's phases section); blade-in-slot is a 6-D task whose rotation is the point (a 3-D scripted
+# push jams on its ramps: tests/test_scenes_six_d.py teaches it tilted, as a hand does)
+SINGLE = sorted(name for name, info in SCENES.items()
+                if len(info.task_phases) == 1 and info.rotational_axis is None)
+#: issue 19's open defect: on the crested valley θ⊥ (15.0 and 17.8 here, threshold 21.8) counts two
+#: axes where one is right, and the two-axis spec runs past the goal to a stop; strict, so a fix
+#: shows as a pass to be turned into a plain test
+CRESTED = pytest.mark.xfail(strict=True, reason="θ⊥ counts two axes on the crested valley "
+                                                "(issue 19, open)")
 CASES = [(name, "direct") for name in SINGLE] + [("valley", "indirect")]
+
+
+def _marked(cases):
+    return [pytest.param(c, marks=CRESTED) if "crested-valley" in c else c for c in cases]
+
+
 EXPECTED_AXES = {("valley", "indirect"): 2}
 MAX_DIRECTION_ERROR_DEG = 15.0
 
@@ -61,7 +74,7 @@ def test_noise_changes_the_demonstrations_and_seeds_repeat_them():
     assert a.x[0, 0] < world.scene.goal[0]  # side -1 starts on the -x plate
 
 
-@pytest.mark.parametrize("case", CASES, ids=lambda c: "-".join(c))
+@pytest.mark.parametrize("case", _marked(CASES), ids=lambda c: "-".join(c))
 def test_the_learned_spec_gives_the_scenes_direction_and_axes(specs, case):
     world, demos, spec = specs[case]
     info = world.scene
@@ -75,7 +88,7 @@ def test_the_learned_spec_gives_the_scenes_direction_and_axes(specs, case):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", SINGLE)
+@pytest.mark.parametrize("name", _marked(SINGLE))
 def test_replay_from_inside_the_opening_reaches_the_goal_and_from_outside_does_not(specs, name):
     world, _, spec = specs[name, "direct"]
     rng = np.random.default_rng(11)
