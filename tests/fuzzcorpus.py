@@ -587,7 +587,8 @@ def forged_widget_values(kind: str, low: float | None = None, high: float | None
                          step: float | None = None) -> list:
     """Values a forged tab sends for a widget of ``kind`` (slider, number, dropdown,
     button_group, checkbox, text, button, vector2) that the page never would: out of range
-    (``low``, ``high``; a vector's per component), off the step, wrong types, NaN and infinities, huge numbers and strings."""
+    (``low``, ``high``; a vector's per component), off the step, wrong types, NaN and
+    infinities, huge numbers and strings."""
     wrong_types = [None, "1", [], {}, [1, 2], {"a": 1}, b"\x00"]
     if kind in ("slider", "number"):
         values = [float("nan"), float("inf"), float("-inf"), 1e308, -1e308, 10**9, 2**64 - 1,

@@ -9,10 +9,10 @@ replays, and whether the warnings fall where reproductions fail.
 
 **Demonstrations** (:func:`demo_sets`): the human-like teacher (RMS aim error 6°), the teacher
 picking every start, on the four setups of the bench, simulated once and kept under ``--cache``
-(:mod:`app.bench.cache`; nothing is kept unless ``--cache DIR`` is given). Four seed groups: ``train`` (seed 19019, 1, setup) chooses the
-statistic and, with ``bench``, its threshold; ``test`` (19019, 2, setup) is never seen by either;
-``bench`` is the bench's own full-run set (2016, 1, setup: the figures issue 19 quotes);
-``check`` (19019, 3, setup) is held out from the design of the warnings. The learner sees the robot
+(:mod:`app.bench.cache`; nothing is kept unless ``--cache DIR`` is given). Four seed groups:
+``train`` (seed 19019, 1, setup) chooses the statistic and, with ``bench``, its threshold;
+``test`` (19019, 2, setup) is never seen by either; ``bench`` is the bench's own full-run set
+(2016, 1, setup: the figures issue 19 quotes); ``check`` (19019, 3, setup) is held out from the design of the warnings. The learner sees the robot
 views only (force segmentation, :func:`app.bench.demos.learn_batch`); the setup's known axis count
 (valley direct 1, the rest 2), the goal and the contact flag only score.
 
@@ -159,7 +159,8 @@ def heldout(engine: Engine, n_demos: int, noise_deg: float = NOISE_DEG, teacher:
         per = {}
         for demo_set in sets:
             name = demo_set.setup.name
-            specs = [learn_batch(b, "robust", DEFAULT_THETA_THRESHOLD)[0] for b in sides_batches(demo_set, batching)]
+            specs = [learn_batch(b, "robust", DEFAULT_THETA_THRESHOLD)[0]
+                     for b in sides_batches(demo_set, batching)]
             right = [sp.n_compliant_axes == EXPECTED[name] for sp in specs if sp is not None]
             per[name] = {"right": int(sum(right)), "n": len(right)}
         k, n = sum(v["right"] for v in per.values()), sum(v["n"] for v in per.values())

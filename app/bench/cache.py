@@ -6,7 +6,8 @@ with a folder: a set already there
 simulated (one pool pass for all of them) and written, one ``.npz`` per demonstration
 (:func:`learner.formats.io.write_npz`, an exact round trip: what was recorded, contact flag and
 meta included). The folder's name holds everything that seeds the set and a fingerprint of the
-human-like teacher's parameters, so a request finds only its own demonstrations. Without a folder nothing is kept.
+human-like teacher's parameters, so a request finds only its own demonstrations. Without a
+folder nothing is kept.
 """
 
 from __future__ import annotations

@@ -19,8 +19,8 @@ lets go, the anchor jumps to the tip and the spring goes slack).
 
 **Rings apart from the arrows** (issue 25 item 6). With rotation the hand's turn is a second gizmo
 at the anchor, :attr:`Hand.rings`: rotation arcs only (no arrows, no planes), larger than the
-arrows' gizmo (:data:`RINGS_SCALE`: the arcs run out beyond the arrows' tips, so a grab on the middle
-of one cannot take an arrow or a plane) and drawn thick (:data:`RINGS_LINE_WIDTH`); at that
+arrows' gizmo (:data:`RINGS_SCALE`: the arcs run out beyond the arrows' tips, so a grab on the
+middle of one cannot take an arrow or a plane) and drawn thick (:data:`RINGS_LINE_WIDTH`); at that
 radius a pixel of drag turns the tool less (a gentler gain: the turn is the angle swept about
 the centre). The arrows' gizmo is never turned: its arrows keep the world's axes
 however the tool is tilted; the rings (resting half a turn about x, so that they lie below and

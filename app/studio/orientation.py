@@ -9,11 +9,11 @@ local z down: drei draws each ring as the quarter arc between its two other loca
 world's axes the rings ran above the wrist, off the top of the peg's default view (the 6-D
 browser test aimed at a ring's middle at pixel row −132 after issues 24 and 25 met); turned, they
 lie below and beside the tip. (The start gizmo's green arrow therefore points along −y; it is
-placed by dragging, not by the nudges.) The tool pointing straight down is :data:`scenes.frames.R_TOOL_DOWN` (flange z down,
-flange y along y), so a gizmo at ``R_gizmo`` asks for the tool at ``R_gizmo @ GIZMO_TO_TOOL`` and a
-tool at ``R_tool`` is shown by the gizmo at ``R_tool @ GIZMO_TO_TOOLᵀ``: the gizmo at rest asks for
-the tool pointing down, and a turn of the rings by some rotation about a world axis turns the tool
-by the same rotation about the tip.
+placed by dragging, not by the nudges.) The tool pointing straight down is
+:data:`scenes.frames.R_TOOL_DOWN` (flange z down, flange y along y), so a gizmo at ``R_gizmo`` asks
+for the tool at ``R_gizmo @ GIZMO_TO_TOOL`` and a tool at ``R_tool`` is shown by the gizmo at
+``R_tool @ GIZMO_TO_TOOLᵀ``: the gizmo at rest asks for the tool pointing down, and a turn of the
+rings by some rotation about a world axis turns the tool by the same rotation about the tip.
 
 A start's tilt is roll, pitch, yaw [deg] about the world x, y, z axes (applied in that order)
 from pointing straight down, as ``comply replay --start-rpy`` takes it
@@ -75,5 +75,5 @@ def tilt_deg(R_world_tool) -> float:
     return float(np.degrees(np.arccos(np.clip(-np.asarray(R_world_tool)[2, 2], -1.0, 1.0))))
 
 
-__all__ = ["ARROWS_WXYZ", "GIZMO_WXYZ", "GIZMO_TO_TOOL", "tool_rotation_from_gizmo", "gizmo_wxyz_from_tool",
-           "rpy_deg_from_tool", "rpy_deg_from_gizmo", "tilt_deg"]
+__all__ = ["ARROWS_WXYZ", "GIZMO_WXYZ", "GIZMO_TO_TOOL", "tool_rotation_from_gizmo",
+           "gizmo_wxyz_from_tool", "rpy_deg_from_tool", "rpy_deg_from_gizmo", "tilt_deg"]
